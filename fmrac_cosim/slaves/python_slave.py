@@ -1,0 +1,118 @@
+"""Python slaves: controllers, reference models and signal sources written in Python.
+
+A Python slave declares its signals as class attributes and implements ``step``::
+
+    class PD(PythonSlave):
+        INPUTS = {"q": 0.0, "dq": 0.0}          # name -> start value (used while unconnected)
+        OUTPUTS = {"tau": 0.0}                  # name -> value before the first step
+        PARAMETERS = {"kp": 100.0, "kd": 20.0}  # name -> default
+
+        def step(self, t, dt, u):               # u: inputs sampled at t, in INPUTS order
+            return [self.p["kp"] * -u[0] - self.p["kd"] * u[1]]   # held over [t, t + dt)
+
+``initialize(t0)`` may be overridden to build internal state from the final parameters; it
+runs in ``start_simulation``. Everything else of the slave protocol is provided here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar
+
+import numpy as np
+
+from .base import Slave, Variable
+
+
+class PythonSlave(Slave):
+    """Base class for slaves written in Python (see the module docstring)."""
+
+    INPUTS: ClassVar[Mapping[str, float]] = {}
+    OUTPUTS: ClassVar[Mapping[str, float]] = {}
+    PARAMETERS: ClassVar[Mapping[str, Any]] = {}
+
+    def __init__(self, name: str, parameters: Mapping[str, Any] | None = None) -> None:
+        self.name = name
+        self.p: dict[str, Any] = dict(self.PARAMETERS)
+        self._input_names = list(self.INPUTS)
+        self._output_names = list(self.OUTPUTS)
+        self.u = np.array([float(v) for v in self.INPUTS.values()], dtype=float)
+        self.y = np.array([float(v) for v in self.OUTPUTS.values()], dtype=float)
+        for key, value in (parameters or {}).items():
+            self.set_parameter(key, value)
+        self.start_time = 0.0
+        self.stop_time = 0.0
+
+    # -- user hooks -------------------------------------------------------------------------
+    def initialize(self, t0: float) -> None:
+        """Build internal state from ``self.p`` (called once, in ``start_simulation``)."""
+
+    def step(self, t: float, dt: float, u: np.ndarray) -> Sequence[float] | np.ndarray:
+        """Sample ``u`` at ``t`` and return the outputs held over ``[t, t + dt)``."""
+        raise NotImplementedError(f"{type(self).__name__} must implement step(t, dt, u)")
+
+    # -- protocol ---------------------------------------------------------------------------
+    @property
+    def variables(self) -> Sequence[Variable]:
+        ins = [Variable(n, "input", start=float(v)) for n, v in self.INPUTS.items()]
+        outs = [Variable(n, "output", start=float(v)) for n, v in self.OUTPUTS.items()]
+        pars = [
+            Variable(n, "parameter", type=_type_name(v), start=_start(v), variability="tunable")
+            for n, v in self.p.items()
+        ]
+        return ins + outs + pars
+
+    def input_handle(self, name: str) -> int:
+        return self._input_names.index(name) if name in self._input_names else _missing(name)
+
+    def output_handle(self, name: str) -> int:
+        return self._output_names.index(name) if name in self._output_names else _missing(name)
+
+    def set_parameter(self, name: str, value: object) -> None:
+        if name in self.p:
+            self.p[name] = value
+        elif name in self._input_names:
+            self.u[self._input_names.index(name)] = float(value)  # type: ignore[arg-type]
+        else:
+            raise KeyError(name)
+
+    def setup(self, start_time: float, stop_time: float) -> None:
+        self.start_time, self.stop_time = start_time, stop_time
+
+    def start_simulation(self) -> None:
+        self.initialize(self.start_time)
+
+    def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
+        self.u[handles] = values
+
+    def do_step(self, t: float, dt: float) -> None:
+        self.y[:] = self.step(t, dt, self.u)
+
+    def get_outputs(self, handles: np.ndarray) -> np.ndarray:
+        return self.y[handles]
+
+    def end_simulation(self) -> None:
+        """Python slaves hold no external resources."""
+
+    @property
+    def description(self) -> dict[str, object]:
+        cls = type(self)
+        return {"kind": "python", "class": f"{cls.__module__}:{cls.__qualname__}"}
+
+
+def _missing(name: str) -> int:
+    raise KeyError(name)
+
+
+def _type_name(value: object) -> str:
+    if isinstance(value, bool):
+        return "Boolean"
+    if isinstance(value, int):
+        return "Integer"
+    if isinstance(value, float):
+        return "Real"
+    return "String"
+
+
+def _start(value: object) -> float | int | bool | str:
+    return value if isinstance(value, (bool, int, float, str)) else str(value)
