@@ -1,0 +1,1 @@
+"""Run configurations: typed model, YAML loading and validation."""
