@@ -1,0 +1,224 @@
+"""One instantiated FMU of FMI 2.0 or 3.0, Model Exchange or Co-Simulation.
+
+Lifecycle calls go through fmpy's classes; every status is checked in ``_guard``, which turns
+a failure into a ``FmuCallError`` naming the FMU instance, the FMI function, the time and the
+FMU's own last log lines. The hot calls of an integrator (set time, states, derivatives...)
+are the library's raw ctypes functions, bound once, with status checks of their own.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from collections.abc import Callable
+from contextlib import contextmanager
+from typing import Any, Literal
+
+import numpy as np
+from fmpy import fmi2, fmi3
+from fmpy.fmi1 import FMICallException
+
+from ..errors import FmuError, SimulationError
+from .archive import FmuArchive
+from .log import FmuLog
+
+Kind = Literal["model_exchange", "co_simulation"]
+_STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+
+
+class FmuCallError(SimulationError):
+    """An FMI function returned Discard, Error or Fatal."""
+
+
+class FmuInstance:
+    """An FMU instance with typed access by value reference and checked calls."""
+
+    def __init__(self, archive: FmuArchive, kind: Kind, instance_name: str) -> None:
+        self.archive = archive
+        self.kind = kind
+        self.name = instance_name
+        self.log = FmuLog()
+        self.fmi_version = archive.fmi_version
+        self.time = 0.0
+        self._fmu = self._load()
+        self.model_description = archive.model_description
+        self._instantiated = False
+
+    # -- loading and lifecycle ----------------------------------------------------------------
+    def _load(self) -> Any:
+        md = self.archive.model_description
+        interface = md.modelExchange if self.kind == "model_exchange" else md.coSimulation
+        if interface is None:
+            raise FmuError(f"{self.archive.path}: the FMU has no {self.kind} interface")
+        classes = {
+            (2, "model_exchange"): fmi2.FMU2Model,
+            (2, "co_simulation"): fmi2.FMU2Slave,
+            (3, "model_exchange"): fmi3.FMU3Model,
+            (3, "co_simulation"): fmi3.FMU3Slave,
+        }
+        cls = classes.get((self.fmi_version, self.kind))
+        if cls is None:
+            raise FmuError(f"{self.archive.path}: FMI {md.fmiVersion} is not supported")
+        token = md.guid if self.fmi_version == 2 else md.instantiationToken
+        try:
+            return cls(
+                guid=token,
+                unzipDirectory=str(self.archive.unzip_dir),
+                modelIdentifier=interface.modelIdentifier,
+                instanceName=self.name,
+            )
+        except Exception as exc:  # fmpy raises bare Exceptions for missing libraries/functions
+            raise FmuError(f"{self.archive.path}: cannot load the FMU's binary ({exc})") from exc
+
+    def instantiate(self) -> None:
+        with self._guard("instantiate"):
+            if self.fmi_version == 2:
+                self._fmu.instantiate(callbacks=self.log.fmi2_callbacks())
+            else:
+                self._fmu.instantiate(logMessage=self.log.fmi3_logger())
+        self._instantiated = True
+
+    def enter_initialization(self, start: float, stop: float, tolerance: float | None) -> None:
+        self.time = start
+        if self.fmi_version == 2:
+            with self._guard("fmi2SetupExperiment"):
+                self._fmu.setupExperiment(tolerance=tolerance, startTime=start, stopTime=stop)
+            with self._guard("fmi2EnterInitializationMode"):
+                self._fmu.enterInitializationMode()
+        else:
+            with self._guard("fmi3EnterInitializationMode"):
+                self._fmu.enterInitializationMode(tolerance=tolerance, startTime=start, stopTime=stop)
+
+    def exit_initialization(self) -> None:
+        with self._guard(f"fmi{self.fmi_version}ExitInitializationMode"):
+            self._fmu.exitInitializationMode()
+
+    def enter_event_mode(self) -> None:
+        with self._guard(f"fmi{self.fmi_version}EnterEventMode"):
+            self._fmu.enterEventMode()
+
+    def update_discrete_states(self) -> tuple[bool, bool, bool, float | None]:
+        """One event-iteration step: (more needed, terminate, states changed, next time event)."""
+        name = "fmi2NewDiscreteStates" if self.fmi_version == 2 else "fmi3UpdateDiscreteStates"
+        with self._guard(name):
+            if self.fmi_version == 2:
+                needed, terminate, _, changed, defined, t_next = self._fmu.newDiscreteStates()
+            else:
+                needed, terminate, _, changed, defined, t_next = self._fmu.updateDiscreteStates()
+        return bool(needed), bool(terminate), bool(changed), (t_next if defined else None)
+
+    def enter_continuous_time_mode(self) -> None:
+        with self._guard(f"fmi{self.fmi_version}EnterContinuousTimeMode"):
+            self._fmu.enterContinuousTimeMode()
+
+    def do_step(self, t: float, dt: float) -> None:
+        with self._guard(f"fmi{self.fmi_version}DoStep"):
+            self._fmu.doStep(currentCommunicationPoint=t, communicationStepSize=dt)
+        self.time = t + dt
+
+    def free(self) -> None:
+        """Terminate and free the instance, then unload the library (idempotent)."""
+        if self._fmu is None:
+            return
+        fmu, self._fmu = self._fmu, None
+        if self._instantiated:
+            try:
+                fmu.terminate()
+            except Exception:  # noqa: BLE001 - terminating a failed instance may fail too
+                pass
+            try:
+                fmu.freeInstance()
+            except Exception:  # noqa: BLE001
+                pass
+        else:
+            try:
+                fmu.freeLibrary()
+            except Exception:  # noqa: BLE001
+                pass
+
+    # -- typed values ---------------------------------------------------------------------------
+    def set_value(self, type_name: str, vr: int, value: object) -> None:
+        """Set one variable of any basic type (start values, events, parameters)."""
+        setter = _SETTERS[self.fmi_version][type_name]
+        with self._guard(f"set {type_name} (value reference {vr})"):
+            getattr(self._fmu, setter)([vr], [_coerce(type_name, value)])
+
+    def get_value(self, type_name: str, vr: int) -> object:
+        getter = _GETTERS[self.fmi_version][type_name]
+        with self._guard(f"get {type_name} (value reference {vr})"):
+            return getattr(self._fmu, getter)([vr])[0]
+
+    # -- hot calls ------------------------------------------------------------------------------
+    def raw(self, function: str) -> Callable[..., int]:
+        """The library's own ctypes function ``fmi2...``/``fmi3...`` (argtypes set by fmpy)."""
+        return getattr(self._fmu.dll, function)
+
+    @property
+    def component(self) -> ctypes.c_void_p:
+        return self._fmu.component
+
+    def check(self, status: int, function: str) -> None:
+        """Raise ``FmuCallError`` for a Discard/Error/Fatal status of a raw call."""
+        if status > 1:
+            raise self._error(function, status)
+
+    # -- status handling ------------------------------------------------------------------------
+    @contextmanager
+    def _guard(self, function: str):  # noqa: ANN202
+        try:
+            yield
+        except FMICallException as exc:
+            raise self._error(exc.function, exc.status) from exc
+        except FmuCallError:
+            raise
+        except Exception as exc:  # fmpy raises bare Exceptions (e.g. instantiate returned NULL)
+            raise self._error(function, None, str(exc)) from exc
+
+    def _error(self, function: str, status: int | None, detail: str = "") -> FmuCallError:
+        label = _STATUS[status] if status is not None and 0 <= status < 6 else detail or "failed"
+        message = f"FMU {self.name!r} ({self.archive.path.name}): {function} returned {label}"
+        message += f" at t = {self.time:.9g} s"
+        if self.log.lines:
+            message += f"; FMU log: {self.log.tail()}"
+        return FmuCallError(message, time=self.time)
+
+
+_SETTERS = {
+    2: {"Real": "setReal", "Integer": "setInteger", "Boolean": "setBoolean", "String": "setString"},
+    3: {
+        "Float64": "setFloat64",
+        "Float32": "setFloat32",
+        "Int32": "setInt32",
+        "Int64": "setInt64",
+        "Int16": "setInt16",
+        "Int8": "setInt8",
+        "UInt32": "setUInt32",
+        "UInt64": "setUInt64",
+        "UInt16": "setUInt16",
+        "UInt8": "setUInt8",
+        "Boolean": "setBoolean",
+        "String": "setString",
+        "Enumeration": "setInt64",
+    },
+}
+_SETTERS[2]["Enumeration"] = "setInteger"
+_GETTERS = {v: {k: "g" + s[1:] for k, s in table.items()} for v, table in _SETTERS.items()}
+
+
+def _coerce(type_name: str, value: object) -> object:
+    if type_name in ("Real", "Float64", "Float32"):
+        return float(value)  # type: ignore[arg-type]
+    if type_name == "Boolean":
+        return bool(value)
+    if type_name == "String":
+        return str(value)
+    return int(value)  # type: ignore[call-overload]
+
+
+def real_buffer(n: int) -> tuple[ctypes.Array, np.ndarray]:
+    """A ctypes double array and a numpy view sharing its memory."""
+    buf = (ctypes.c_double * max(n, 1))()
+    return buf, np.ctypeslib.as_array(buf)[:n]
+
+
+def vr_buffer(vrs: list[int]) -> ctypes.Array:
+    return (ctypes.c_uint * max(len(vrs), 1))(*vrs)

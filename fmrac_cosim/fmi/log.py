@@ -1,0 +1,61 @@
+"""Collecting an FMU's log messages, so that an error can quote them."""
+
+from __future__ import annotations
+
+from collections import deque
+from ctypes import byref
+
+from fmpy import calloc, free
+from fmpy import fmi2, fmi3
+
+_LABELS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+
+
+class FmuLog:
+    """The last ``size`` messages an FMU logged; owns the callbacks passed at instantiation."""
+
+    def __init__(self, size: int = 20) -> None:
+        self.lines: deque[str] = deque(maxlen=size)
+        self._fmi2_callbacks: fmi2.fmi2CallbackFunctions | None = None
+        self._fmi3_callback: object = None
+
+    def add(self, status: int, category: bytes | None, message: bytes | None) -> None:
+        label = _LABELS[status] if 0 <= status < len(_LABELS) else str(status)
+        text = (message or b"").decode("utf-8", "replace").strip()
+        self.lines.append(f"[{label}] {text}")
+
+    def tail(self, n: int = 3) -> str:
+        """The last ``n`` messages joined on one line ('' if there are none)."""
+        return " | ".join(list(self.lines)[-n:])
+
+    def fmi2_callbacks(self) -> fmi2.fmi2CallbackFunctions:
+        """A callbacks struct whose logger writes here (messages formatted by fmpy's proxy)."""
+        if self._fmi2_callbacks is None:
+
+            def logger(env, instance, status, category, message):  # noqa: ANN001
+                self.add(status, category, message)
+
+            callbacks = fmi2.fmi2CallbackFunctions()
+            callbacks.logger = fmi2.fmi2CallbackLoggerTYPE(logger)
+            callbacks.allocateMemory = fmi2.fmi2CallbackAllocateMemoryTYPE(calloc)
+            callbacks.freeMemory = fmi2.fmi2CallbackFreeMemoryTYPE(free)
+            try:
+                from fmpy.logging import addLoggerProxy
+
+                addLoggerProxy(byref(callbacks))
+            except Exception:  # noqa: BLE001 - without the proxy, messages stay unformatted
+                pass
+            self._fmi2_callbacks = callbacks
+        return self._fmi2_callbacks
+
+    def fmi3_logger(self):  # noqa: ANN201
+        """A Python callable for fmpy's FMI 3 ``logMessage`` argument."""
+
+        def log_message(env, status, category, message):  # noqa: ANN001
+            self.add(status, category, message)
+
+        self._fmi3_callback = log_message
+        return log_message
+
+
+fmi3_log_type = fmi3.fmi3LogMessageCallback

@@ -1,0 +1,185 @@
+"""The execution: owns time and the lifecycle; steps the algorithm and informs observers.
+
+Time is an integer step count, ``t_k = start + k h``, so a 100 s run ends at exactly 100.0.
+Scenario events are applied before the step that starts at (or first after) their time.
+A run always ends with every slave's ``end_simulation`` and every observer's ``finished``,
+whether it completed, failed, diverged or was interrupted (SIGINT/SIGTERM).
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import threading
+import time as wallclock
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import DivergenceError, FmracError
+from ..observers import Observer, RunInfo, RunOutcome
+from .algorithm import Algorithm
+from .system import System
+
+
+@dataclass(frozen=True)
+class TimeGrid:
+    start: float
+    stop: float
+    step: float
+    n_steps: int
+    output_every: int
+
+    def time_at(self, k: int) -> float:
+        return self.stop if k == self.n_steps else self.start + k * self.step
+
+
+@dataclass(frozen=True)
+class Action:
+    """At step ``k``, set ``variable`` of ``component`` to ``value``."""
+
+    k: int
+    component: str
+    variable: str
+    value: Any
+
+
+class Execution:
+    """Runs a system over a time grid with an algorithm, observers and scenario actions."""
+
+    def __init__(
+        self,
+        system: System,
+        algorithm: Algorithm,
+        grid: TimeGrid,
+        observers: Sequence[Observer] = (),
+        actions: Sequence[Action] = (),
+        divergence_bound: float = math.inf,
+        info: RunInfo | None = None,
+    ) -> None:
+        self.system, self.algorithm, self.grid = system, algorithm, grid
+        self.observers = list(observers)
+        self.actions: dict[int, list[Action]] = {}
+        for a in actions:
+            self.actions.setdefault(a.k, []).append(a)
+        self.bound = divergence_bound
+        self.info = info
+        self._stop_reason: str | None = None
+        self._columns = system.column_positions()
+
+    def run(self) -> RunOutcome:
+        """Run to the stop time (or the first failure); never raises a FmracError."""
+        started, k, t = wallclock.perf_counter(), 0, self.grid.start
+        with _signals_handled(self._request_stop):
+            try:
+                self._initialize()
+                k, t = self._loop()
+                status, message = self._status_after_loop(t)
+            except FmracError as exc:
+                status = "diverged" if isinstance(exc, DivergenceError) else "failed"
+                message, t = str(exc), self._last_time
+            except Exception as exc:  # a slave's own bug: report where, keep the data
+                status, t = "failed", self._last_time
+                message = f"{self._current_name()} raised {type(exc).__name__}: {exc} at t = {t:.9g} s"
+            finally:
+                self._end_slaves()
+        outcome = RunOutcome(status, t, message, wallclock.perf_counter() - started, self._steps_done)
+        for obs in self.observers:
+            obs.finished(outcome)
+        return outcome
+
+    # -- phases -----------------------------------------------------------------------------------
+    def _initialize(self) -> None:
+        self._last_time, self._steps_done = self.grid.start, 0
+        for slave in self.system.slaves.values():
+            slave.setup(self.grid.start, self.grid.stop)
+        for slave in self.system.slaves.values():
+            slave.start_simulation()
+        self.system.read_all_outputs()
+        self._check(self.grid.start)
+        info = self.info or RunInfo("run", self.system.column_names(), self.grid.start, self.grid.stop,
+                                    self.grid.step, self.grid.step * self.grid.output_every,
+                                    self.grid.n_steps)
+        for obs in self.observers:
+            obs.started(info)
+        self._record(self.grid.start)
+
+    def _loop(self) -> tuple[int, float]:
+        grid, step, actions = self.grid, self.algorithm.do_step, self.actions
+        every, h, t = grid.output_every, grid.step, grid.start
+        for k in range(grid.n_steps):
+            if actions and k in actions:
+                self._apply(actions[k])
+            step(t, h)
+            t = grid.time_at(k + 1)
+            self._last_time, self._steps_done = t, k + 1
+            self._check(t)
+            if (k + 1) % every == 0 or k + 1 == grid.n_steps:
+                self._record(t)
+            if self._stop_reason is not None:
+                return k + 1, t
+        return grid.n_steps, t
+
+    def _status_after_loop(self, t: float) -> tuple[str, str]:
+        if self._stop_reason is None:
+            return "completed", ""
+        return "interrupted", f"interrupted by {self._stop_reason} at t = {t:.9g} s"
+
+    def _end_slaves(self) -> None:
+        for slave in self.system.slaves.values():
+            try:
+                slave.end_simulation()
+            except Exception:  # noqa: BLE001 - cleanup must reach every slave
+                pass
+
+    # -- per step ---------------------------------------------------------------------------------
+    def _apply(self, actions: list[Action]) -> None:
+        for a in actions:
+            self.system.slaves[a.component].set_parameter(a.variable, a.value)
+
+    def _check(self, t: float) -> None:
+        bound = self.bound
+        for values in self.system.values:
+            if len(values) and not (np.abs(values).max() <= bound):
+                raise DivergenceError(f"diverged at t = {t:.9g} s: {self._offender(bound)}", time=t)
+
+    def _offender(self, bound: float) -> str:
+        for i, name in enumerate(self.system.names):
+            for j, v in enumerate(self.system.values[i]):
+                if not abs(v) <= bound:
+                    what = "is not finite" if not math.isfinite(v) else f"exceeds the bound {bound:g}"
+                    return f"{name}.{self.system.ports[i].output_names[j]} = {v!r} {what}"
+        return "a signal left its bound"
+
+    def _record(self, t: float) -> None:
+        values = self.system.values
+        row = np.array([values[i][p] for i, p in self._columns], dtype=float)
+        for obs in self.observers:
+            obs.record(t, row)
+
+    def _current_name(self) -> str:
+        i = getattr(self.algorithm, "current", None)
+        return f"component {self.system.names[i]!r}" if i is not None else "a component"
+
+    def _request_stop(self, reason: str) -> None:
+        self._stop_reason = reason
+
+
+class _signals_handled:
+    """Turn SIGINT/SIGTERM into a stop request for the duration of a run (main thread only)."""
+
+    def __init__(self, request_stop: Callable[[str], None]) -> None:
+        self.request_stop = request_stop
+        self._previous: dict[int, Any] = {}
+
+    def __enter__(self) -> None:
+        if threading.current_thread() is not threading.main_thread():
+            return
+        for sig, label in ((signal.SIGINT, "SIGINT"), (signal.SIGTERM, "SIGTERM")):
+            self._previous[sig] = signal.signal(sig, lambda *_a, _l=label: self.request_stop(_l))
+
+    def __exit__(self, *exc: object) -> None:
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)

@@ -1,0 +1,151 @@
+"""A system: slaves, and their connections resolved once into integer handles."""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..config.model import VariableRef
+from ..errors import ConfigError
+from ..slaves.base import Slave
+
+
+@dataclass
+class InputBinding:
+    """Inputs of one slave fed from the outputs of one source slave."""
+
+    source: int  # index of the source slave
+    source_positions: np.ndarray  # positions in the source's value vector
+    target_handles: np.ndarray  # input handles of the target slave
+
+
+@dataclass
+class SlavePorts:
+    """What the master reads from and writes to one slave, resolved to handles."""
+
+    output_handles: np.ndarray  # outputs read after each step (connected or recorded)
+    output_names: list[str]
+    bindings: list[InputBinding] = field(default_factory=list)
+    input_handles: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
+    input_sources: list[tuple[int, int]] = field(default_factory=list)  # (slave, position)
+
+
+class System:
+    """Named slaves plus their connections; ``values[i]`` holds slave i's latest outputs."""
+
+    def __init__(self, slaves: dict[str, Slave], source: object = None) -> None:
+        self.slaves = slaves
+        self.names = list(slaves)
+        self.source = source  # the config file, for error messages
+        self.connections: list[tuple[VariableRef, VariableRef]] = []
+        self.recorded: list[VariableRef] = []
+        self.ports: list[SlavePorts] = []
+        self.values: list[np.ndarray] = []
+
+    def index(self, component: str, key: str) -> int:
+        if component not in self.slaves:
+            hint = _did_you_mean(component, self.names)
+            raise ConfigError(self.source, key, f"unknown component {component!r}{hint}")
+        return self.names.index(component)
+
+    def resolve(
+        self, connections: Sequence[tuple[VariableRef, VariableRef]], recorded: Sequence[VariableRef]
+    ) -> None:
+        """Resolve every connection and recorded variable to handles (raises ConfigError)."""
+        self.connections = list(connections)
+        self.recorded = list(recorded)
+        needed: list[list[str]] = [[] for _ in self.names]
+        for ref in [src for src, _ in connections] + list(recorded):
+            names = needed[self.index(ref.component, "output.variables")]
+            if ref.variable not in names:
+                names.append(ref.variable)
+        self.ports = [self._ports(i, names) for i, names in enumerate(needed)]
+        for n, (src, dst) in enumerate(connections):
+            self._bind(src, dst, f"connections[{n}]")
+        for port in self.ports:
+            port.bindings = _group_bindings(port)
+
+    def _ports(self, i: int, names: list[str]) -> SlavePorts:
+        slave = self.slaves[self.names[i]]
+        handles = [self._output_handle(slave, name) for name in names]
+        return SlavePorts(np.array(handles, dtype=np.intp), list(names))
+
+    def _output_handle(self, slave: Slave, name: str) -> int:
+        try:
+            return slave.output_handle(name)
+        except KeyError:
+            raise ConfigError(self.source, f"{slave.name}.{name}", _why_not(slave, name, "output")) from None
+
+    def _bind(self, src: VariableRef, dst: VariableRef, key: str) -> None:
+        i_src, i_dst = self.index(src.component, key), self.index(dst.component, key)
+        target = self.slaves[dst.component]
+        try:
+            handle = target.input_handle(dst.variable)
+        except KeyError:
+            raise ConfigError(self.source, f"{key}.to", _why_not(target, dst.variable, "input")) from None
+        port = self.ports[i_dst]
+        port.input_handles = np.append(port.input_handles, handle).astype(np.intp)
+        port.input_sources.append((i_src, self.ports[i_src].output_names.index(src.variable)))
+
+    def column_names(self) -> list[str]:
+        return [str(ref) for ref in self.recorded]
+
+    def column_positions(self) -> list[tuple[int, int]]:
+        """(slave, position in its value vector) of each recorded column."""
+        out = []
+        for ref in self.recorded:
+            i = self.names.index(ref.component)
+            out.append((i, self.ports[i].output_names.index(ref.variable)))
+        return out
+
+    def read_outputs(self, i: int) -> None:
+        slave, port = self.slaves[self.names[i]], self.ports[i]
+        self.values[i] = slave.get_outputs(port.output_handles) if len(port.output_handles) else _EMPTY
+
+    def read_all_outputs(self) -> None:
+        self.values = [_EMPTY] * len(self.names)
+        for i in range(len(self.names)):
+            self.read_outputs(i)
+
+    def gather_inputs(self, i: int, values: list[np.ndarray]) -> None:
+        """Set slave i's connected inputs from ``values`` (one vector per slave)."""
+        port = self.ports[i]
+        if not len(port.input_handles):
+            return
+        slave = self.slaves[self.names[i]]
+        for b in port.bindings:
+            slave.set_inputs(b.target_handles, values[b.source][b.source_positions])
+
+
+_EMPTY = np.zeros(0)
+
+
+def _group_bindings(port: SlavePorts) -> list[InputBinding]:
+    groups: dict[int, tuple[list[int], list[int]]] = {}
+    for handle, (src, pos) in zip(port.input_handles, port.input_sources):
+        positions, handles = groups.setdefault(src, ([], []))
+        positions.append(pos)
+        handles.append(int(handle))
+    return [
+        InputBinding(src, np.array(p, dtype=np.intp), np.array(h, dtype=np.intp))
+        for src, (p, h) in groups.items()
+    ]
+
+
+def _why_not(slave: Slave, name: str, role: str) -> str:
+    by_name = {v.name: v for v in slave.variables}
+    if name in by_name:
+        v = by_name[name]
+        if v.type != "Real":
+            return f"{v.type} variable {name!r} of {slave.name!r} cannot be connected (only Real signals are exchanged)"
+        return f"{name!r} of {slave.name!r} has causality {v.causality!r}, expected {role!r}"
+    candidates = [v.name for v in slave.variables]
+    return f"{slave.name!r} has no variable {name!r}{_did_you_mean(name, candidates)}"
+
+
+def _did_you_mean(name: str, candidates: Sequence[str]) -> str:
+    close = difflib.get_close_matches(name, list(candidates), n=1)
+    return f"; did you mean {close[0]!r}?" if close else ""

@@ -1,0 +1,236 @@
+"""Observers: read-only listeners of a run (CSV file, metadata sidecar, memory, progress bar).
+
+The execution calls ``started(info)`` once, ``record(t, row)`` at every output point
+(``row`` holds the recorded columns in ``info.columns`` order) and ``finished(outcome)``
+exactly once, also when the run failed or was interrupted.
+"""
+
+from __future__ import annotations
+
+import platform
+import sys
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any, Protocol, TextIO
+
+import numpy as np
+import yaml
+
+from . import __version__
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """What observers learn when a run starts."""
+
+    name: str
+    columns: list[str]
+    start_time: float
+    stop_time: float
+    step_size: float
+    output_interval: float
+    n_steps: int
+    config: dict[str, Any] = field(default_factory=dict)
+    coupling: dict[str, Any] = field(default_factory=dict)
+    components: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    """How a run ended: completed, failed, diverged or interrupted, and at what time."""
+
+    status: str
+    end_time: float
+    message: str = ""
+    wall_time: float = 0.0
+    steps_done: int = 0
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "completed"
+
+
+class Observer(Protocol):
+    def started(self, info: RunInfo) -> None: ...
+
+    def record(self, t: float, row: np.ndarray) -> None: ...
+
+    def finished(self, outcome: RunOutcome) -> None: ...
+
+
+class CsvWriter:
+    """``OUTDIR/<name>.csv``: ``time`` then ``component.variable``, full precision, flushed rows."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self._file: TextIO | None = None
+
+    def started(self, info: RunInfo) -> None:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file = open(self.path, "w", encoding="utf-8", newline="\n", buffering=1)
+        self._file.write(",".join(["time", *info.columns]) + "\n")
+
+    def record(self, t: float, row: np.ndarray) -> None:
+        assert self._file is not None
+        self._file.write(repr(t) + "," + ",".join(map(repr, row.tolist())) + "\n")
+
+    def finished(self, outcome: RunOutcome) -> None:
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+
+class MetadataWriter:
+    """``OUTDIR/<name>.meta.yaml``: config, versions, coupling, start, end and how it ended.
+
+    Written at the start (status ``running``) and rewritten at the end, so a run killed
+    from outside still leaves a sidecar that says it did not finish.
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self._doc: dict[str, Any] = {}
+
+    def started(self, info: RunInfo) -> None:
+        self._doc = {
+            "name": info.name,
+            "status": "running",
+            "started": _now(),
+            "start_time": info.start_time,
+            "stop_time": info.stop_time,
+            "step_size": info.step_size,
+            "output_interval": info.output_interval,
+            "n_steps": info.n_steps,
+            "coupling": info.coupling,
+            "components": info.components,
+            "columns": info.columns,
+            "versions": versions(),
+            "config": info.config,
+        }
+        self._write()
+
+    def record(self, t: float, row: np.ndarray) -> None:
+        """The sidecar does not follow every row."""
+
+    def finished(self, outcome: RunOutcome) -> None:
+        self._doc.update(
+            status=outcome.status,
+            finished=_now(),
+            end_time=outcome.end_time,
+            steps_done=outcome.steps_done,
+            message=outcome.message,
+            wall_time_s=round(outcome.wall_time, 6),
+        )
+        self._write()
+
+    def _write(self) -> None:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        text = yaml.safe_dump(_plain(self._doc), sort_keys=False, allow_unicode=True)
+        self.path.write_text(text, encoding="utf-8")
+
+
+class Recorder:
+    """Keeps every recorded row in memory; ``result()`` gives a RunResult."""
+
+    def __init__(self) -> None:
+        self.columns: list[str] = []
+        self._times: list[float] = []
+        self._rows: list[np.ndarray] = []
+        self.outcome: RunOutcome | None = None
+
+    def started(self, info: RunInfo) -> None:
+        self.columns = list(info.columns)
+
+    def record(self, t: float, row: np.ndarray) -> None:
+        self._times.append(t)
+        self._rows.append(row.copy())
+
+    def finished(self, outcome: RunOutcome) -> None:
+        self.outcome = outcome
+
+    def result(self) -> RunResult:
+        data = np.array(self._rows) if self._rows else np.zeros((0, len(self.columns)))
+        outputs = {name: data[:, j] for j, name in enumerate(self.columns)}
+        return RunResult(np.array(self._times), outputs, self.outcome)
+
+
+@dataclass
+class RunResult:
+    """A run in memory: ``time``, ``outputs[name]`` and how it ended."""
+
+    time: np.ndarray
+    outputs: dict[str, np.ndarray]
+    outcome: RunOutcome | None = None
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.time if name == "time" else self.outputs[name]
+
+    def to_structured(self) -> np.ndarray:
+        """A structured array like ``fmpy.util.read_csv`` returns."""
+        names = ["time", *self.outputs]
+        out = np.zeros(len(self.time), dtype=[(n, float) for n in names])
+        out["time"] = self.time
+        for name, values in self.outputs.items():
+            out[name] = values
+        return out
+
+
+class ProgressBar:
+    """A tqdm bar over simulated time, shown only on a terminal."""
+
+    def __init__(self, enabled: bool | None = None) -> None:
+        self.enabled = sys.stderr.isatty() if enabled is None else enabled
+        self._bar: Any = None
+        self._last = 0.0
+
+    def started(self, info: RunInfo) -> None:
+        if self.enabled:
+            from tqdm import tqdm
+
+            total = info.stop_time - info.start_time
+            self._bar = tqdm(total=total, desc=info.name, unit="s", leave=False, mininterval=0.25)
+            self._last = info.start_time
+
+    def record(self, t: float, row: np.ndarray) -> None:
+        if self._bar is not None and t - self._last >= 0.001 * self._bar.total:
+            self._bar.update(t - self._last)
+            self._last = t
+
+    def finished(self, outcome: RunOutcome) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+
+def versions() -> dict[str, str]:
+    import fmpy
+    import scipy
+
+    return {
+        "fmrac_cosim": __version__,
+        "fmpy": getattr(fmpy, "__version__", "unknown"),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+    }
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+def _plain(value: Any) -> Any:
+    """Turn paths, tuples and numpy scalars into what safe_dump accepts."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, Path):
+        return str(value)
+    if isinstance(value, (str, int, float, bool)) or value is None:
+        return value
+    return str(value)

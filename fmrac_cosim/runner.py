@@ -1,0 +1,178 @@
+"""From a validated RunConfig to a finished run: build slaves and system, run, observe."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from .config.model import ComponentConfig, RunConfig, VariableRef
+from .errors import ConfigError, FmracError, FmuError
+from .master.algorithm import make_algorithm
+from .master.execution import Action, Execution, TimeGrid
+from .master.system import System, _did_you_mean
+from .observers import CsvWriter, MetadataWriter, Observer, ProgressBar, Recorder, RunInfo, RunOutcome, RunResult
+from .slaves.base import Slave
+from .slaves.registry import resolve_slave_class
+
+
+def create_slave(component: ComponentConfig, source: Path | None) -> Slave:
+    """The slave a component config describes (FMU or Python), parameters applied."""
+    key = f"components.{component.name}"
+    if component.fmu is not None:
+        return _create_fmu_slave(component)
+    try:
+        cls = resolve_slave_class(component.type or "")
+    except LookupError as exc:
+        raise ConfigError(source, f"{key}.type", str(exc)) from None
+    parameters = dict(component.parameters)
+    if "base_dir" in cls.PARAMETERS and "base_dir" not in parameters and source is not None:
+        parameters["base_dir"] = str(Path(source).parent)
+    try:
+        slave = cls(component.name, parameters)
+        for name, value in component.start_values.items():
+            slave.set_parameter(name, value)
+    except KeyError as exc:
+        known = list(cls.PARAMETERS) + list(cls.INPUTS)
+        raise ConfigError(source, f"{key}.parameters.{exc.args[0]}",
+                          f"unknown parameter{_did_you_mean(str(exc.args[0]), known)}") from None
+    except (ValueError, TypeError) as exc:
+        raise ConfigError(source, f"{key}.parameters", str(exc)) from None
+    return slave
+
+
+def _create_fmu_slave(component: ComponentConfig) -> Slave:
+    from .fmi.archive import read_description
+    from .slaves.fmu_cs import CoSimulationSlave
+    from .slaves.fmu_me import ModelExchangeSlave
+
+    assert component.fmu is not None
+    md = read_description(component.fmu)
+    interface = component.interface
+    if interface == "auto":
+        interface = "model_exchange" if md.modelExchange is not None else "co_simulation"
+    if interface == "model_exchange":
+        if md.modelExchange is None:
+            raise FmuError(f"{component.fmu}: the FMU has no Model Exchange interface")
+        return ModelExchangeSlave(component.name, component.fmu, component.start_values, component.solver)
+    return CoSimulationSlave(component.name, component.fmu, component.start_values)
+
+
+def build_system(config: RunConfig) -> System:
+    """Create every slave and resolve connections and recorded variables."""
+    slaves: dict[str, Slave] = {}
+    try:
+        for name, component in config.components.items():
+            slaves[name] = create_slave(component, config.source)
+            _check_start_values(slaves[name], component, config.source)
+        system = System(slaves, source=config.source)
+        connections = [(c.source, c.target) for c in config.connections]
+        recorded = list(config.output_variables or default_outputs(slaves))
+        system.resolve(connections, recorded)
+        return system
+    except BaseException:
+        for slave in slaves.values():
+            slave.end_simulation()
+        raise
+
+
+def _check_start_values(slave: Slave, component: ComponentConfig, source: Path | None) -> None:
+    if component.fmu is None:
+        return
+    names = [v.name for v in slave.variables]
+    for name in component.start_values:
+        if name not in names:
+            raise ConfigError(source, f"components.{component.name}.start_values.{name}",
+                              f"the FMU has no variable {name!r}{_did_you_mean(name, names)}")
+
+
+def default_outputs(slaves: dict[str, Slave]) -> list[VariableRef]:
+    """Every Real output of every component, in component order."""
+    return [
+        VariableRef(name, v.name)
+        for name, slave in slaves.items()
+        for v in slave.variables
+        if v.causality == "output" and v.type == "Real"
+    ]
+
+
+def scenario_actions(config: RunConfig, system: System) -> list[Action]:
+    """Scenario events as actions at the first communication point at or after their time."""
+    connected = {str(c.target) for c in config.connections}
+    actions = []
+    for n, event in enumerate(config.events):
+        k = _first_step_at(config, event.time)
+        for ref, value in event.values.items():
+            key = f"events[{n}].set.{ref}"
+            system.index(ref.component, key)
+            if str(ref) in connected:
+                raise ConfigError(config.source, key, "is a connected input; an event cannot set it")
+            names = [v.name for v in system.slaves[ref.component].variables]
+            if ref.variable not in names:
+                raise ConfigError(config.source, key, f"unknown variable{_did_you_mean(ref.variable, names)}")
+            actions.append(Action(k, ref.component, ref.variable, value))
+    return actions
+
+
+def _first_step_at(config: RunConfig, t: float) -> int:
+    ratio = (t - config.start_time) / config.step_size
+    k = round(ratio)
+    return k if abs(ratio - k) <= 1e-9 * max(1.0, abs(ratio)) else int(ratio) + 1
+
+
+@dataclass
+class RunReport:
+    """What ``run_config`` returns: the outcome, the in-memory result and the files written."""
+
+    outcome: RunOutcome
+    result: RunResult
+    csv: Path | None
+    metadata: Path | None
+
+
+def run_config(
+    config: RunConfig,
+    outdir: Path | None = None,
+    *,
+    progress: bool | None = None,
+    extra_observers: Sequence[Observer] = (),
+) -> RunReport:
+    """Run ``config``; write ``<outdir>/<name>.csv`` and ``.meta.yaml`` if ``outdir`` is given.
+
+    Config and FMU errors found before the run raise; failures during the run are reported
+    in the outcome (status and message) with the data up to that point kept.
+    """
+    system = build_system(config)
+    try:
+        actions = scenario_actions(config, system)
+        order = list(config.algorithm.order) or list(config.components)
+        algorithm = make_algorithm(config.algorithm.type, system, order)
+    except FmracError:
+        for slave in system.slaves.values():
+            slave.end_simulation()
+        raise
+    recorder = Recorder()
+    observers: list[Observer] = [recorder, *extra_observers, ProgressBar(progress)]
+    csv = meta = None
+    if outdir is not None:
+        csv, meta = Path(outdir) / f"{config.name}.csv", Path(outdir) / f"{config.name}.meta.yaml"
+        observers += [CsvWriter(csv), MetadataWriter(meta)]
+    info = RunInfo(
+        name=config.name,
+        columns=system.column_names(),
+        start_time=config.start_time,
+        stop_time=config.stop_time,
+        step_size=config.step_size,
+        output_interval=config.output_interval,
+        n_steps=config.n_steps,
+        config=config.raw,
+        coupling={**algorithm.description, "connections": [f"{c.source} -> {c.target}" for c in config.connections]},
+        components={n: s.description for n, s in system.slaves.items()},
+    )
+    grid = TimeGrid(config.start_time, config.stop_time, config.step_size, config.n_steps, config.output_every)
+    execution = Execution(system, algorithm, grid, observers, actions, config.divergence_bound, info)
+    outcome = execution.run()
+    return RunReport(outcome, recorder.result(), csv, meta)
+
+
+__all__ = ["RunReport", "build_system", "create_slave", "run_config"]

@@ -1,0 +1,142 @@
+"""What Model Exchange and Co-Simulation FMU slaves share: variables, handles, typed values."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..fmi.archive import FmuArchive, open_fmu
+from ..fmi.instance import FmuInstance, Kind, real_buffer, vr_buffer
+from .base import Slave, Variable
+
+_REAL_TYPES = ("Real", "Float64", "Float32")
+
+
+class FmuSlave(Slave):
+    """Base of the FMU slaves: owns the archive and the instance, maps names to handles.
+
+    A handle is the variable's index in the model description's variable list; only
+    Real/Float64 variables can be exchanged through handles (other types via set_parameter).
+    """
+
+    kind: Kind = "model_exchange"
+
+    def __init__(self, name: str, path: Path, start_values: Mapping[str, Any] | None = None):
+        self.name = name
+        self.path = Path(path)
+        self.archive: FmuArchive = open_fmu(self.path)
+        self.instance: FmuInstance | None = None
+        try:
+            self.instance = FmuInstance(self.archive, self.kind, name)
+        except BaseException:
+            self.archive.close()
+            raise
+        self._md_vars = list(self.archive.model_description.modelVariables)
+        self._index = {v.name: i for i, v in enumerate(self._md_vars)}
+        self._pending: dict[str, Any] = dict(start_values or {})
+        self._buffers: dict[bytes, tuple[Any, Any, np.ndarray, int]] = {}
+        self._initialized = False
+        self.start_time = self.stop_time = 0.0
+
+    # -- names ----------------------------------------------------------------------------------
+    @property
+    def variables(self) -> Sequence[Variable]:
+        return [_to_variable(v) for v in self._md_vars]
+
+    def input_handle(self, name: str) -> int:
+        return self._handle(name, ("input",))
+
+    def output_handle(self, name: str) -> int:
+        return self._handle(name, ("output", "local", "parameter", "calculatedParameter"))
+
+    def _handle(self, name: str, causalities: tuple[str, ...]) -> int:
+        index = self._index[name]
+        variable = self._md_vars[index]
+        if variable.causality not in causalities or variable.type not in _REAL_TYPES:
+            raise KeyError(name)
+        return index
+
+    # -- values ---------------------------------------------------------------------------------
+    def set_parameter(self, name: str, value: object) -> None:
+        if name not in self._index:
+            raise KeyError(name)
+        if self.instance is None or not self._instantiated():
+            self._pending[name] = value
+            return
+        variable = self._md_vars[self._index[name]]
+        self.instance.set_value(variable.type, variable.valueReference, value)
+
+    def _instantiated(self) -> bool:
+        return self.instance is not None and self.instance._instantiated
+
+    def _apply_start_values(self) -> None:
+        assert self.instance is not None
+        for name, value in self._pending.items():
+            variable = self._md_vars[self._index[name]]
+            self.instance.set_value(variable.type, variable.valueReference, value)
+        self._pending.clear()
+
+    def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
+        vrs, buf, view, n = self._buffer_for(handles)
+        view[:] = values
+        self.instance.check(self._set_real(self._component, vrs, n, buf, *self._tail(n)), "set inputs")
+
+    def get_outputs(self, handles: np.ndarray) -> np.ndarray:
+        vrs, buf, view, n = self._buffer_for(handles)
+        self.instance.check(self._get_real(self._component, vrs, n, buf, *self._tail(n)), "get outputs")
+        return view.copy()
+
+    def _buffer_for(self, handles: np.ndarray) -> tuple[Any, Any, np.ndarray, int]:
+        key = handles.tobytes()
+        cached = self._buffers.get(key)
+        if cached is None:
+            vrs = [self._md_vars[int(h)].valueReference for h in handles]
+            buf, view = real_buffer(len(vrs))
+            cached = (vr_buffer(vrs), buf, view, len(vrs))
+            self._buffers[key] = cached
+        return cached
+
+    def _bind_real_access(self) -> None:
+        """Bind the raw get/set functions for Real values (after instantiation)."""
+        assert self.instance is not None
+        v = self.instance.fmi_version
+        self._component = self.instance.component
+        self._get_real = self.instance.raw("fmi2GetReal" if v == 2 else "fmi3GetFloat64")
+        self._set_real = self.instance.raw("fmi2SetReal" if v == 2 else "fmi3SetFloat64")
+        self._tail = (lambda n: ()) if v == 2 else (lambda n: (n,))
+
+    # -- cleanup --------------------------------------------------------------------------------
+    def end_simulation(self) -> None:
+        if self.instance is not None:
+            self.instance.free()
+            self.instance = None
+        self.archive.close()
+
+    @property
+    def description(self) -> dict[str, object]:
+        md = self.archive.model_description
+        return {
+            "kind": self.kind,
+            "fmu": str(self.path),
+            "model_name": md.modelName,
+            "fmi_version": md.fmiVersion,
+            "generation_tool": md.generationTool,
+        }
+
+
+def _to_variable(v: Any) -> Variable:
+    type_name = "Real" if v.type in _REAL_TYPES else v.type
+    if type_name not in ("Real", "Boolean", "String"):
+        type_name = "Integer"
+    return Variable(
+        name=v.name,
+        causality=v.causality,
+        type=type_name,  # type: ignore[arg-type]
+        unit=v.unit if hasattr(v, "unit") else None,
+        start=v.start,
+        variability=v.variability or "continuous",
+        description=v.description or "",
+    )

@@ -1,0 +1,28 @@
+"""A Co-Simulation FMU as a slave: the FMU's own solver advances it (doStep)."""
+
+from __future__ import annotations
+
+from .fmu_common import FmuSlave
+
+
+class CoSimulationSlave(FmuSlave):
+    """Calls doStep at each communication point with the inputs set before it."""
+
+    kind = "co_simulation"
+
+    def setup(self, start_time: float, stop_time: float) -> None:
+        self.start_time, self.stop_time = start_time, stop_time
+        assert self.instance is not None
+        self.instance.instantiate()
+        self._apply_start_values()
+        self._bind_real_access()
+
+    def start_simulation(self) -> None:
+        assert self.instance is not None
+        self.instance.enter_initialization(self.start_time, self.stop_time, None)
+        self.instance.exit_initialization()
+
+    def do_step(self, t: float, dt: float) -> None:
+        assert self.instance is not None
+        self.instance.time = t
+        self.instance.do_step(t, dt)

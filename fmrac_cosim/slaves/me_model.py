@@ -1,0 +1,127 @@
+"""The Model Exchange calls an integrator needs, bound once to raw library functions."""
+
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+
+from ..fmi.instance import FmuInstance, real_buffer
+
+
+class MeModel:
+    """Continuous-time view of an ME instance: states, derivatives, indicators, events.
+
+    ``x``/``x_c`` hold the states as the integrator last set or read them. Every call's
+    status is checked; a failure names the function and the time.
+    """
+
+    def __init__(self, instance: FmuInstance) -> None:
+        md = instance.model_description
+        self.instance = instance
+        self.nx = md.numberOfContinuousStates
+        self.nz = md.numberOfEventIndicators
+        self.x_c, self.x = real_buffer(self.nx)
+        self.z_c, self.z = real_buffer(self.nz)
+        self.nominal_c, self.nominal = real_buffer(self.nx)
+        self.needs_completed_step = not getattr(
+            md.modelExchange, "completedIntegratorStepNotNeeded", False
+        )
+        self.next_time_event: float | None = None
+        self._bind(instance)
+
+    def _bind(self, inst: FmuInstance) -> None:
+        v = inst.fmi_version
+        p = f"fmi{v}"
+        self._c = inst.component
+        self._set_time = inst.raw(f"{p}SetTime")
+        self._set_x = inst.raw(f"{p}SetContinuousStates")
+        self._get_x = inst.raw(f"{p}GetContinuousStates")
+        self._get_dx = inst.raw("fmi2GetDerivatives" if v == 2 else "fmi3GetContinuousStateDerivatives")
+        self._get_z = inst.raw(f"{p}GetEventIndicators")
+        self._get_nominal = inst.raw(f"{p}GetNominalsOfContinuousStates")
+        self._completed = inst.raw(f"{p}CompletedIntegratorStep")
+        self._enter_event = ctypes.c_int() if v == 2 else ctypes.c_bool()
+        self._terminate = ctypes.c_int() if v == 2 else ctypes.c_bool()
+
+    # -- evaluation -----------------------------------------------------------------------------
+    def derivatives(self, t: float, x_c: ctypes.Array, dx_c: ctypes.Array) -> None:
+        """dx = f(t, x) with the inputs as currently set."""
+        c = self._c
+        status = self._set_time(c, t)
+        if status <= 1:
+            status = self._set_x(c, x_c, self.nx)
+            if status <= 1:
+                status = self._get_dx(c, dx_c, self.nx)
+        if status > 1:
+            self.instance.time = t
+            self.instance.check(status, "SetTime/SetContinuousStates/GetDerivatives")
+
+    def derivatives_here(self, dx_c: ctypes.Array) -> None:
+        """dx at the point last set with ``set_point`` (saves two calls)."""
+        status = self._get_dx(self._c, dx_c, self.nx)
+        if status > 1:
+            self.instance.check(status, "GetDerivatives")
+
+    def set_point(self, t: float, x_c: ctypes.Array) -> None:
+        """Move the FMU to (t, x) and make it the current point."""
+        self.instance.time = t
+        self.instance.check(self._set_time(self._c, t), "SetTime")
+        if self.nx:
+            self.instance.check(self._set_x(self._c, x_c, self.nx), "SetContinuousStates")
+            if x_c is not self.x_c:
+                ctypes.memmove(self.x_c, x_c, 8 * self.nx)
+
+    def set_time(self, t: float) -> None:
+        self.instance.time = t
+        self.instance.check(self._set_time(self._c, t), "SetTime")
+
+    def read_states(self) -> None:
+        if self.nx:
+            self.instance.check(self._get_x(self._c, self.x_c, self.nx), "GetContinuousStates")
+
+    def read_nominals(self) -> np.ndarray:
+        if self.nx:
+            self.instance.check(
+                self._get_nominal(self._c, self.nominal_c, self.nx), "GetNominalsOfContinuousStates"
+            )
+        return self.nominal
+
+    def indicators(self, z_c: ctypes.Array | None = None) -> np.ndarray:
+        """The event indicators at the current point (into ``z_c`` or the model's buffer)."""
+        target = self.z_c if z_c is None else z_c
+        if self.nz:
+            self.instance.check(self._get_z(self._c, target, self.nz), "GetEventIndicators")
+        return self.z if z_c is None else np.ctypeslib.as_array(target)[: self.nz]
+
+    def completed_step(self) -> tuple[bool, bool]:
+        """completedIntegratorStep: (enter event mode, terminate)."""
+        if not self.needs_completed_step:
+            return False, False
+        status = self._completed(
+            self._c, 1, ctypes.byref(self._enter_event), ctypes.byref(self._terminate)
+        )
+        self.instance.check(status, "CompletedIntegratorStep")
+        return bool(self._enter_event.value), bool(self._terminate.value)
+
+    # -- events ---------------------------------------------------------------------------------
+    def event_iteration(self, enter_event_mode: bool = True) -> bool:
+        """Run the event iteration at the current time; return True if the FMU wants to stop.
+
+        Afterwards the FMU is in continuous-time mode, ``x`` holds its (possibly re-initialised)
+        states, ``z`` its indicators and ``next_time_event`` the next time event or None.
+        """
+        inst = self.instance
+        if enter_event_mode:
+            inst.enter_event_mode()
+        terminate = False
+        while True:
+            needed, stop, _changed, next_time = inst.update_discrete_states()
+            terminate = terminate or stop
+            if not needed or stop:
+                break
+        self.next_time_event = next_time
+        inst.enter_continuous_time_mode()
+        self.read_states()
+        self.indicators()
+        return terminate
