@@ -68,7 +68,8 @@ class CsvWriter:
 
     def started(self, info: RunInfo) -> None:
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file = open(self.path, "w", encoding="utf-8", newline="\n", buffering=1)
+        # kept open for the whole run; line buffering flushes every row as it is written
+        self._file = open(self.path, "w", encoding="utf-8", newline="\n", buffering=1)  # noqa: SIM115
         self._file.write(",".join(["time", *info.columns]) + "\n")
 
     def record(self, t: float, row: np.ndarray) -> None:

@@ -11,7 +11,16 @@ from .errors import ConfigError, FmracError, FmuError
 from .master.algorithm import make_algorithm
 from .master.execution import Action, Execution, TimeGrid
 from .master.system import System, _did_you_mean
-from .observers import CsvWriter, MetadataWriter, Observer, ProgressBar, Recorder, RunInfo, RunOutcome, RunResult
+from .observers import (
+    CsvWriter,
+    MetadataWriter,
+    Observer,
+    ProgressBar,
+    Recorder,
+    RunInfo,
+    RunOutcome,
+    RunResult,
+)
 from .slaves.base import Slave
 from .slaves.registry import resolve_slave_class
 
@@ -34,8 +43,11 @@ def create_slave(component: ComponentConfig, source: Path | None) -> Slave:
             slave.set_parameter(name, value)
     except KeyError as exc:
         known = list(cls.PARAMETERS) + list(cls.INPUTS)
-        raise ConfigError(source, f"{key}.parameters.{exc.args[0]}",
-                          f"unknown parameter{_did_you_mean(str(exc.args[0]), known)}") from None
+        raise ConfigError(
+            source,
+            f"{key}.parameters.{exc.args[0]}",
+            f"unknown parameter{_did_you_mean(str(exc.args[0]), known)}",
+        ) from None
     except (ValueError, TypeError) as exc:
         raise ConfigError(source, f"{key}.parameters", str(exc)) from None
     return slave
@@ -54,7 +66,9 @@ def _create_fmu_slave(component: ComponentConfig) -> Slave:
     if interface == "model_exchange":
         if md.modelExchange is None:
             raise FmuError(f"{component.fmu}: the FMU has no Model Exchange interface")
-        return ModelExchangeSlave(component.name, component.fmu, component.start_values, component.solver)
+        return ModelExchangeSlave(
+            component.name, component.fmu, component.start_values, component.solver
+        )
     return CoSimulationSlave(component.name, component.fmu, component.start_values)
 
 
@@ -82,8 +96,11 @@ def _check_start_values(slave: Slave, component: ComponentConfig, source: Path |
     names = [v.name for v in slave.variables]
     for name in component.start_values:
         if name not in names:
-            raise ConfigError(source, f"components.{component.name}.start_values.{name}",
-                              f"the FMU has no variable {name!r}{_did_you_mean(name, names)}")
+            raise ConfigError(
+                source,
+                f"components.{component.name}.start_values.{name}",
+                f"the FMU has no variable {name!r}{_did_you_mean(name, names)}",
+            )
 
 
 def default_outputs(slaves: dict[str, Slave]) -> list[VariableRef]:
@@ -106,10 +123,14 @@ def scenario_actions(config: RunConfig, system: System) -> list[Action]:
             key = f"events[{n}].set.{ref}"
             system.index(ref.component, key)
             if str(ref) in connected:
-                raise ConfigError(config.source, key, "is a connected input; an event cannot set it")
+                raise ConfigError(
+                    config.source, key, "is a connected input; an event cannot set it"
+                )
             names = [v.name for v in system.slaves[ref.component].variables]
             if ref.variable not in names:
-                raise ConfigError(config.source, key, f"unknown variable{_did_you_mean(ref.variable, names)}")
+                raise ConfigError(
+                    config.source, key, f"unknown variable{_did_you_mean(ref.variable, names)}"
+                )
             actions.append(Action(k, ref.component, ref.variable, value))
     return actions
 
@@ -166,11 +187,18 @@ def run_config(
         output_interval=config.output_interval,
         n_steps=config.n_steps,
         config=config.raw,
-        coupling={**algorithm.description, "connections": [f"{c.source} -> {c.target}" for c in config.connections]},
+        coupling={
+            **algorithm.description,
+            "connections": [f"{c.source} -> {c.target}" for c in config.connections],
+        },
         components={n: s.description for n, s in system.slaves.items()},
     )
-    grid = TimeGrid(config.start_time, config.stop_time, config.step_size, config.n_steps, config.output_every)
-    execution = Execution(system, algorithm, grid, observers, actions, config.divergence_bound, info)
+    grid = TimeGrid(
+        config.start_time, config.stop_time, config.step_size, config.n_steps, config.output_every
+    )
+    execution = Execution(
+        system, algorithm, grid, observers, actions, config.divergence_bound, info
+    )
     outcome = execution.run()
     return RunReport(outcome, recorder.result(), csv, meta)
 

@@ -23,8 +23,20 @@ def ref(text: str) -> VariableRef:
     return VariableRef.parse(text)
 
 
-def run(slaves, connections, recorded, *, h=0.1, n=5, every=1, algorithm="gauss_seidel",
-        order=None, actions=(), observers=(), bound=math.inf):
+def run(
+    slaves,
+    connections,
+    recorded,
+    *,
+    h=0.1,
+    n=5,
+    every=1,
+    algorithm="gauss_seidel",
+    order=None,
+    actions=(),
+    observers=(),
+    bound=math.inf,
+):
     system = System({s.name: s for s in slaves})
     system.resolve([(ref(a), ref(b)) for a, b in connections], [ref(r) for r in recorded])
     algo = make_algorithm(algorithm, system, order or [s.name for s in slaves])
@@ -152,7 +164,9 @@ def test_sigint_ends_the_run_cleanly_and_the_files_say_so(tmp_path):
 
     s = MockSlave("s", step=interrupt)
     csv, meta = tmp_path / "r.csv", tmp_path / "r.meta.yaml"
-    outcome, res = run([s], [], ["s.y"], h=0.1, n=100, observers=[CsvWriter(csv), MetadataWriter(meta)])
+    outcome, res = run(
+        [s], [], ["s.y"], h=0.1, n=100, observers=[CsvWriter(csv), MetadataWriter(meta)]
+    )
     assert outcome.status == "interrupted" and "SIGINT" in outcome.message
     assert outcome.end_time == pytest.approx(0.4)
     assert len(read_csv(str(csv))) == 5

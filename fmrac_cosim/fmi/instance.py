@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import ctypes
 from collections.abc import Callable
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from typing import Any, Literal
 
 import numpy as np
@@ -86,7 +86,9 @@ class FmuInstance:
                 self._fmu.enterInitializationMode()
         else:
             with self._guard("fmi3EnterInitializationMode"):
-                self._fmu.enterInitializationMode(tolerance=tolerance, startTime=start, stopTime=stop)
+                self._fmu.enterInitializationMode(
+                    tolerance=tolerance, startTime=start, stopTime=stop
+                )
 
     def exit_initialization(self) -> None:
         with self._guard(f"fmi{self.fmi_version}ExitInitializationMode"):
@@ -120,20 +122,15 @@ class FmuInstance:
         if self._fmu is None:
             return
         fmu, self._fmu = self._fmu, None
+        # terminating or freeing a failed instance may fail too; cleanup goes on regardless
         if self._instantiated:
-            try:
+            with suppress(Exception):
                 fmu.terminate()
-            except Exception:  # noqa: BLE001 - terminating a failed instance may fail too
-                pass
-            try:
+            with suppress(Exception):
                 fmu.freeInstance()
-            except Exception:  # noqa: BLE001
-                pass
         else:
-            try:
+            with suppress(Exception):
                 fmu.freeLibrary()
-            except Exception:  # noqa: BLE001
-                pass
 
     # -- typed values ---------------------------------------------------------------------------
     def set_value(self, type_name: str, vr: int, value: object) -> None:

@@ -5,8 +5,7 @@ from __future__ import annotations
 from collections import deque
 from ctypes import byref
 
-from fmpy import calloc, free
-from fmpy import fmi2, fmi3
+from fmpy import calloc, fmi2, fmi3, free
 
 _LABELS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 

@@ -9,6 +9,7 @@ whether it completed, failed, diverged or was interrupted (SIGINT/SIGTERM).
 from __future__ import annotations
 
 import math
+from contextlib import suppress
 import signal
 import threading
 import time as wallclock
@@ -82,10 +83,14 @@ class Execution:
                 message, t = str(exc), self._last_time
             except Exception as exc:  # a slave's own bug: report where, keep the data
                 status, t = "failed", self._last_time
-                message = f"{self._current_name()} raised {type(exc).__name__}: {exc} at t = {t:.9g} s"
+                message = (
+                    f"{self._current_name()} raised {type(exc).__name__}: {exc} at t = {t:.9g} s"
+                )
             finally:
                 self._end_slaves()
-        outcome = RunOutcome(status, t, message, wallclock.perf_counter() - started, self._steps_done)
+        outcome = RunOutcome(
+            status, t, message, wallclock.perf_counter() - started, self._steps_done
+        )
         for obs in self.observers:
             obs.finished(outcome)
         return outcome
@@ -99,9 +104,15 @@ class Execution:
             slave.start_simulation()
         self.system.read_all_outputs()
         self._check(self.grid.start)
-        info = self.info or RunInfo("run", self.system.column_names(), self.grid.start, self.grid.stop,
-                                    self.grid.step, self.grid.step * self.grid.output_every,
-                                    self.grid.n_steps)
+        info = self.info or RunInfo(
+            "run",
+            self.system.column_names(),
+            self.grid.start,
+            self.grid.stop,
+            self.grid.step,
+            self.grid.step * self.grid.output_every,
+            self.grid.n_steps,
+        )
         for obs in self.observers:
             obs.started(info)
         self._record(self.grid.start)
@@ -129,10 +140,8 @@ class Execution:
 
     def _end_slaves(self) -> None:
         for slave in self.system.slaves.values():
-            try:
+            with suppress(Exception):  # cleanup must reach every slave
                 slave.end_simulation()
-            except Exception:  # noqa: BLE001 - cleanup must reach every slave
-                pass
 
     # -- per step ---------------------------------------------------------------------------------
     def _apply(self, actions: list[Action]) -> None:
@@ -149,7 +158,9 @@ class Execution:
         for i, name in enumerate(self.system.names):
             for j, v in enumerate(self.system.values[i]):
                 if not abs(v) <= bound:
-                    what = "is not finite" if not math.isfinite(v) else f"exceeds the bound {bound:g}"
+                    what = (
+                        "is not finite" if not math.isfinite(v) else f"exceeds the bound {bound:g}"
+                    )
                     return f"{name}.{self.system.ports[i].output_names[j]} = {v!r} {what}"
         return "a signal left its bound"
 

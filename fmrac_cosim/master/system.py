@@ -52,7 +52,9 @@ class System:
         return self.names.index(component)
 
     def resolve(
-        self, connections: Sequence[tuple[VariableRef, VariableRef]], recorded: Sequence[VariableRef]
+        self,
+        connections: Sequence[tuple[VariableRef, VariableRef]],
+        recorded: Sequence[VariableRef],
     ) -> None:
         """Resolve every connection and recorded variable to handles (raises ConfigError)."""
         self.connections = list(connections)
@@ -77,7 +79,9 @@ class System:
         try:
             return slave.output_handle(name)
         except KeyError:
-            raise ConfigError(self.source, f"{slave.name}.{name}", _why_not(slave, name, "output")) from None
+            raise ConfigError(
+                self.source, f"{slave.name}.{name}", _why_not(slave, name, "output")
+            ) from None
 
     def _bind(self, src: VariableRef, dst: VariableRef, key: str) -> None:
         i_src, i_dst = self.index(src.component, key), self.index(dst.component, key)
@@ -85,7 +89,9 @@ class System:
         try:
             handle = target.input_handle(dst.variable)
         except KeyError:
-            raise ConfigError(self.source, f"{key}.to", _why_not(target, dst.variable, "input")) from None
+            raise ConfigError(
+                self.source, f"{key}.to", _why_not(target, dst.variable, "input")
+            ) from None
         port = self.ports[i_dst]
         port.input_handles = np.append(port.input_handles, handle).astype(np.intp)
         port.input_sources.append((i_src, self.ports[i_src].output_names.index(src.variable)))
@@ -103,7 +109,9 @@ class System:
 
     def read_outputs(self, i: int) -> None:
         slave, port = self.slaves[self.names[i]], self.ports[i]
-        self.values[i] = slave.get_outputs(port.output_handles) if len(port.output_handles) else _EMPTY
+        self.values[i] = (
+            slave.get_outputs(port.output_handles) if len(port.output_handles) else _EMPTY
+        )
 
     def read_all_outputs(self) -> None:
         self.values = [_EMPTY] * len(self.names)
@@ -140,7 +148,10 @@ def _why_not(slave: Slave, name: str, role: str) -> str:
     if name in by_name:
         v = by_name[name]
         if v.type != "Real":
-            return f"{v.type} variable {name!r} of {slave.name!r} cannot be connected (only Real signals are exchanged)"
+            return (
+                f"{v.type} variable {name!r} of {slave.name!r} cannot be connected"
+                " (only Real signals are exchanged)"
+            )
         return f"{name!r} of {slave.name!r} has causality {v.causality!r}, expected {role!r}"
     candidates = [v.name for v in slave.variables]
     return f"{slave.name!r} has no variable {name!r}{_did_you_mean(name, candidates)}"

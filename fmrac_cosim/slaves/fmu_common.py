@@ -82,11 +82,15 @@ class FmuSlave(Slave):
     def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
         vrs, buf, view, n = self._buffer_for(handles)
         view[:] = values
-        self.instance.check(self._set_real(self._component, vrs, n, buf, *self._tail(n)), "set inputs")
+        self.instance.check(
+            self._set_real(self._component, vrs, n, buf, *self._tail(n)), "set inputs"
+        )
 
     def get_outputs(self, handles: np.ndarray) -> np.ndarray:
         vrs, buf, view, n = self._buffer_for(handles)
-        self.instance.check(self._get_real(self._component, vrs, n, buf, *self._tail(n)), "get outputs")
+        self.instance.check(
+            self._get_real(self._component, vrs, n, buf, *self._tail(n)), "get outputs"
+        )
         return view.copy()
 
     def _buffer_for(self, handles: np.ndarray) -> tuple[Any, Any, np.ndarray, int]:

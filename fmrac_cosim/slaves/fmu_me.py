@@ -53,13 +53,14 @@ class ModelExchangeSlave(FmuSlave):
     def do_step(self, t: float, dt: float) -> None:
         assert self.integrator is not None
         if self.integrator.advance(t, t + dt):
-            raise SimulationError(
-                f"FMU {self.name!r} asked to terminate the simulation at t = {self.instance.time:.9g} s",
-                time=self.instance.time,
-            )
+            t_stop = self.instance.time
+            message = f"FMU {self.name!r} asked to terminate the simulation at t = {t_stop:.9g} s"
+            raise SimulationError(message, time=t_stop)
 
     @property
     def description(self) -> dict[str, object]:
         info = super().description
-        info["solver"] = self.integrator.description if self.integrator else {"method": self.solver.method}
+        info["solver"] = (
+            self.integrator.description if self.integrator else {"method": self.solver.method}
+        )
         return info

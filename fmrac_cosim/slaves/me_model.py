@@ -37,7 +37,9 @@ class MeModel:
         self._set_time = inst.raw(f"{p}SetTime")
         self._set_x = inst.raw(f"{p}SetContinuousStates")
         self._get_x = inst.raw(f"{p}GetContinuousStates")
-        self._get_dx = inst.raw("fmi2GetDerivatives" if v == 2 else "fmi3GetContinuousStateDerivatives")
+        self._get_dx = inst.raw(
+            "fmi2GetDerivatives" if v == 2 else "fmi3GetContinuousStateDerivatives"
+        )
         self._get_z = inst.raw(f"{p}GetEventIndicators")
         self._get_nominal = inst.raw(f"{p}GetNominalsOfContinuousStates")
         self._completed = inst.raw(f"{p}CompletedIntegratorStep")

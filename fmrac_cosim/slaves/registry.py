@@ -21,7 +21,9 @@ def resolve_slave_class(type_name: str) -> type[PythonSlave]:
     module_name, sep, class_name = target.partition(":")
     if not sep:
         known = ", ".join(sorted(BUILTIN_SLAVES))
-        raise LookupError(f"unknown slave type {type_name!r}; expected one of {known} or module:Class")
+        raise LookupError(
+            f"unknown slave type {type_name!r}; expected one of {known} or module:Class"
+        )
     try:
         module = importlib.import_module(module_name)
     except ImportError as exc:

@@ -1,0 +1,135 @@
+"""The ``fmrac-cosim`` command line: each subcommand is a thin call into one library function.
+
+Exit codes: 0 success, 1 a simulation (or comparison) failed with its data kept,
+2 a usage, configuration or FMU error. Errors are one line; ``--debug`` shows tracebacks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from .errors import FmracError
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .config.loader import load_config
+    from .runner import run_config
+
+    config = load_config(args.config, args.set or ())
+    report = run_config(config, Path(args.output))
+    outcome = report.outcome
+    if not outcome.ok:
+        print(
+            f"error: {config.name}: {outcome.message}; results up to t = {outcome.end_time:.9g} s "
+            f"kept in {report.csv}",
+            file=sys.stderr,
+        )
+        return 1
+    print(
+        f"{config.name}: completed {outcome.steps_done} steps to t = {outcome.end_time:g} s "
+        f"in {outcome.wall_time:.2f} s -> {report.csv}"
+    )
+    return 0
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from .config.loader import load_config
+    from .runner import build_system, scenario_actions
+
+    config = load_config(args.config, args.set or ())
+    system = build_system(config)
+    try:
+        scenario_actions(config, system)
+    finally:
+        for slave in system.slaves.values():
+            slave.end_simulation()
+    print(
+        f"{args.config}: valid ({len(config.components)} components, "
+        f"{len(config.connections)} connections, {config.n_steps} steps)"
+    )
+    return 0
+
+
+def _cmd_info(args: argparse.Namespace) -> int:
+    from .fmi.archive import read_description
+    from .fmu_info import format_fmu_info
+
+    read_description(Path(args.fmu))  # a clear error for a missing or broken file
+    print(format_fmu_info(Path(args.fmu)))
+    return 0
+
+
+def _cmd_build(args: argparse.Namespace) -> int:
+    from .build import build_all
+
+    versions = (2, 3) if args.fmi_version == "all" else (int(args.fmi_version),)
+    for path in build_all(fmi_versions=versions):
+        print(path)
+    return 0
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .analysis.compare import compare_traces, load_trace
+
+    comparison = compare_traces(
+        load_trace(Path(args.result)),
+        load_trace(Path(args.reference)),
+        abs_tol=args.abs_tol,
+        rel_tol=args.rel_tol,
+    )
+    print(comparison.format_report())
+    return 0 if comparison.passed else 1
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="fmrac-cosim", description=__doc__.splitlines()[0])
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("run", help="run a YAML configuration")
+    p.add_argument("config")
+    p.add_argument("-o", "--output", default="results", help="output folder (default: results)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a value")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("validate", help="check a configuration without running it")
+    p.add_argument("config")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE")
+    p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("info", help="show an FMU's variables")
+    p.add_argument("fmu")
+    p.set_defaults(func=_cmd_info)
+
+    p = sub.add_parser("build", help="build the bundled plant FMUs into fmus/")
+    p.add_argument("--fmi-version", choices=["2", "3", "all"], default="all")
+    p.set_defaults(func=_cmd_build)
+
+    p = sub.add_parser("compare", help="compare a result CSV with a reference CSV")
+    p.add_argument("result")
+    p.add_argument("reference")
+    p.add_argument("--abs-tol", type=float, default=1e-6)
+    p.add_argument("--rel-tol", type=float, default=1e-3)
+    p.set_defaults(func=_cmd_compare)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except FmracError as exc:
+        if args.debug:
+            raise
+        print(f"error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
