@@ -53,8 +53,9 @@ def reference_under_torque(mode, h=H, n=STEPS):
     x, out = np.zeros(4), [np.zeros(4)]
     for k in range(n):
         t = k * h
+        tau = torque(t)
         sol = solve_ivp(
-            lambda _t, y, tau=torque(t): robot_rhs(y, tau, PAPER, mode),
+            lambda _t, y, tau=tau: robot_rhs(y, tau, PAPER, mode),
             (t, t + h),
             x,
             method="DOP853",

@@ -9,11 +9,11 @@ whether it completed, failed, diverged or was interrupted (SIGINT/SIGTERM).
 from __future__ import annotations
 
 import math
-from contextlib import suppress
 import signal
 import threading
 import time as wallclock
 from collections.abc import Callable, Sequence
+from contextlib import suppress
 from dataclasses import dataclass
 from typing import Any
 
