@@ -118,6 +118,7 @@ def scenario_actions(config: RunConfig, system: System) -> list[Action]:
     connected = {str(c.target) for c in config.connections}
     actions = []
     for n, event in enumerate(config.events):
+        n = event.index if event.index is not None else n
         k = _first_step_at(config, event.time)
         for ref, value in event.values.items():
             key = f"events[{n}].set.{ref}"

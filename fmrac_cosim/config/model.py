@@ -59,10 +59,11 @@ class Connection:
 
 @dataclass(frozen=True)
 class ScenarioEvent:
-    """At ``time``, set inputs or tunable parameters."""
+    """At ``time``, set inputs or tunable parameters; ``index``: position in the file's list."""
 
     time: float
     values: dict[VariableRef, Any]
+    index: int | None = None
 
 
 @dataclass(frozen=True)

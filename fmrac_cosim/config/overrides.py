@@ -1,0 +1,145 @@
+"""Reading YAML text strictly, and ``--set KEY=VALUE`` overrides of a config document.
+
+:class:`StrictLoader` is PyYAML's SafeLoader, but reads ``1e-4`` and ``1.0e6`` as floats (as
+YAML 1.2 does; YAML 1.1 wants ``1.0e+6``), rejects duplicate keys and reports a bad scalar
+(``2020-13-45``, ``!!int 1.5``) as a YAML error with its line, like a syntax error.
+
+``component.variable=value`` sets a start value (FMU component) or a parameter (Python
+component); ``key=value`` sets a top-level key; ``algorithm.type=jacobi`` and
+``output.variables=[...]`` set a key of those sections. VALUE is read as YAML (``3``, ``1e-4``,
+``true``, ``[7, 300]``, ``A``).
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from collections.abc import Collection, Iterable, Sequence
+from typing import Any
+
+import yaml
+
+from ..errors import ConfigError
+
+# What PyYAML raises besides YAMLError on bad scalars (e.g. ``2020-13-45``, ``!!int 1.5``).
+_VALUE_ERRORS = (ValueError, TypeError, AttributeError, ArithmeticError, LookupError)
+
+_SECTIONS = ("algorithm", "output")  # top-level mappings whose keys ``--set`` may address
+_USAGE = "expected KEY=VALUE, e.g. stop_time=10 or robot.payload_mass=3.0"
+
+
+class StrictLoader(yaml.SafeLoader):
+    """SafeLoader that rejects duplicate keys and reports bad scalars with their line."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: set[tuple[str, str]] = set()
+        for key_node, _ in node.value:
+            if isinstance(key_node, yaml.ScalarNode) and key_node.tag != "tag:yaml.org,2002:merge":
+                if (key_node.tag, key_node.value) in seen:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"duplicate key {key_node.value!r}", key_node.start_mark
+                    )
+                seen.add((key_node.tag, key_node.value))
+        return super().construct_mapping(node, deep=deep)
+
+    def construct_object(self, node: yaml.Node, deep: bool = False) -> Any:
+        try:
+            return super().construct_object(node, deep=deep)
+        except _VALUE_ERRORS as exc:
+            problem = f"cannot read {_short(node.value)} as {node.tag.rsplit(':', 1)[-1]} ({exc})"
+            raise yaml.constructor.ConstructorError(None, None, problem, node.start_mark) from exc
+
+
+# Floats with an unsigned exponent or no dot (``1e-4``, ``1.0e6``), tried after YAML 1.1's own.
+StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def config_error(file: object, key: str, problem: str) -> ConfigError:
+    """A ConfigError whose message is one line, whatever characters the document held."""
+    return ConfigError(_one_line(str(file)) if file else None, _one_line(key), _one_line(problem))
+
+
+def _one_line(text: str) -> str:
+    return "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in text)
+
+
+def did_you_mean(word: str, choices: Iterable[str], lead: str = "one of ") -> str:
+    """``"; did you mean 'x'?"`` for a close match, else ``"; expected one of a, b"``."""
+    names = [str(choice) for choice in choices]
+    close = difflib.get_close_matches(str(word), names, n=1)
+    if close:
+        return f"; did you mean {close[0]!r}?"
+    return f"; expected {lead}{', '.join(names)}" if names else ""
+
+
+def apply_overrides(
+    document: dict[str, Any], items: Sequence[str], top_level: Collection[str]
+) -> dict[str, str]:
+    """Apply each ``KEY=VALUE`` in order to ``document``; return ``{key path: item}``."""
+    if isinstance(items, str):
+        items = (items,)
+    applied: dict[str, str] = {}
+    for item in items:
+        key, value = _parse(item)
+        applied[_apply(document, key, value, item, top_level)] = item
+    return applied
+
+
+def _parse(item: str) -> tuple[str, Any]:
+    """Split ``KEY=VALUE`` and read VALUE as YAML."""
+    if not isinstance(item, str):
+        raise config_error("--set", repr(item), _USAGE)
+    key, sep, text = item.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise config_error("--set", item, _USAGE)
+    try:
+        return key, yaml.load(text, Loader=StrictLoader)  # noqa: S506 - a SafeLoader
+    except (yaml.YAMLError, RecursionError) as exc:
+        problem = getattr(exc, "problem", None) or type(exc).__name__
+        raise config_error("--set", item, f"VALUE is not valid YAML ({problem})") from None
+
+
+def _apply(document: dict[str, Any], key: str, value: Any, item: str, top: Collection[str]) -> str:
+    """Set ``key`` in ``document``; return the key path it set."""
+    head, dot, rest = key.partition(".")
+    if dot and not (head and rest.strip()):
+        raise config_error("--set", item, "expected component.variable=VALUE or key=VALUE")
+    components = document.get("components")
+    components = components if isinstance(components, dict) else {}
+    if dot and head in components:
+        return _set_component(components[head], head, rest, value)
+    if dot and head in _SECTIONS and head in top:
+        section = document.get(head)
+        if not isinstance(section, dict):
+            section = document[head] = {}
+        section[rest] = value
+        return key
+    if dot:
+        problem = f"unknown component {head!r}{did_you_mean(head, components)}"
+        raise config_error("--set", item, problem)
+    if key not in top:
+        problem = f"unknown key {key!r}{did_you_mean(key, top, 'component.variable or ')}"
+        raise config_error("--set", item, problem)
+    document[key] = value
+    return key
+
+
+def _set_component(spec: Any, name: str, variable: str, value: Any) -> str:
+    """A start value of an FMU component, a parameter of a Python component."""
+    if not isinstance(spec, dict):
+        return f"components.{name}"  # the file's own error is reported by validation
+    section = "parameters" if "type" in spec and "fmu" not in spec else "start_values"
+    values = spec.setdefault(section, {})
+    if isinstance(values, dict):
+        values[variable] = value
+    return f"components.{name}.{section}.{variable}"
