@@ -84,6 +84,16 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return 0 if comparison.passed else 1
 
 
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from .analysis.compare import load_trace
+    from .analysis.plots import plot_result
+
+    source = Path(args.result)
+    target = Path(args.output) if args.output else source.with_suffix(".png")
+    print(plot_result(load_trace(source), target, args.signals or None))
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="fmrac-cosim", description=__doc__.splitlines()[0])
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -114,6 +124,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--abs-tol", type=float, default=1e-6)
     p.add_argument("--rel-tol", type=float, default=1e-3)
     p.set_defaults(func=_cmd_compare)
+
+    p = sub.add_parser("plot", help="plot a result CSV to PNG")
+    p.add_argument("result")
+    p.add_argument("-o", "--output", help="PNG path (default: next to the CSV)")
+    p.add_argument("--signals", nargs="*", help="columns to plot (default: all)")
+    p.set_defaults(func=_cmd_plot)
     return parser
 
 

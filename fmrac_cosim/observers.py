@@ -45,6 +45,7 @@ class RunOutcome:
     message: str = ""
     wall_time: float = 0.0
     steps_done: int = 0
+    last_recorded: float | None = None  # time of the last row the observers received
 
     @property
     def ok(self) -> bool:
@@ -119,6 +120,7 @@ class MetadataWriter:
             status=outcome.status,
             finished=_now(),
             end_time=outcome.end_time,
+            last_recorded_time=outcome.last_recorded,
             steps_done=outcome.steps_done,
             message=outcome.message,
             wall_time_s=round(outcome.wall_time, 6),

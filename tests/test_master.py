@@ -122,7 +122,9 @@ def test_nan_stops_the_run_as_diverged_and_keeps_the_rows():
     outcome, res = run([bad], [], ["bad.y"], h=0.1, n=10)
     assert outcome.status == "diverged"
     assert "diverged at t = 0.4 s" in outcome.message and "bad.y" in outcome.message
-    assert res.time[-1] == pytest.approx(0.3)
+    # every finite row is kept, and the row that shows the NaN closes the record
+    np.testing.assert_allclose(res.time, [0, 0.1, 0.2, 0.3, 0.4], atol=1e-15)
+    assert np.isnan(res["bad.y"][-1]) and np.all(np.isfinite(res["bad.y"][:-1]))
 
 
 def test_a_signal_beyond_the_bound_stops_the_run():

@@ -50,6 +50,8 @@ class Action:
 class Execution:
     """Runs a system over a time grid with an algorithm, observers and scenario actions."""
 
+    _recorded_time: float | None = None
+
     def __init__(
         self,
         system: System,
@@ -78,9 +80,12 @@ class Execution:
                 self._initialize()
                 k, t = self._loop()
                 status, message = self._status_after_loop(t)
+                self._record_final(t)
+            except DivergenceError as exc:  # the point is complete: keep the row that shows it
+                status, message, t = "diverged", str(exc), self._last_time
+                self._record_final(t)
             except FmracError as exc:
-                status = "diverged" if isinstance(exc, DivergenceError) else "failed"
-                message, t = str(exc), self._last_time
+                status, message, t = "failed", str(exc), self._last_time
             except Exception as exc:  # a slave's own bug: report where, keep the data
                 status, t = "failed", self._last_time
                 message = (
@@ -98,6 +103,7 @@ class Execution:
     # -- phases -----------------------------------------------------------------------------------
     def _initialize(self) -> None:
         self._last_time, self._steps_done = self.grid.start, 0
+        self._recorded_time: float | None = None
         for slave in self.system.slaves.values():
             slave.setup(self.grid.start, self.grid.stop)
         for slave in self.system.slaves.values():
@@ -161,10 +167,15 @@ class Execution:
                     what = (
                         "is not finite" if not math.isfinite(v) else f"exceeds the bound {bound:g}"
                     )
-                    return f"{name}.{self.system.ports[i].output_names[j]} = {v!r} {what}"
+                    return f"{name}.{self.system.ports[i].output_names[j]} = {float(v)!r} {what}"
         return "a signal left its bound"
 
+    def _record_final(self, t: float) -> None:
+        if self._recorded_time is not None and self._recorded_time != t:
+            self._record(t)
+
     def _record(self, t: float) -> None:
+        self._recorded_time = t
         values = self.system.values
         row = np.array([values[i][p] for i, p in self._columns], dtype=float)
         for obs in self.observers:

@@ -1,0 +1,107 @@
+"""The command line: exit codes, one-line errors, files written (Python slaves only)."""
+
+from __future__ import annotations
+
+import textwrap
+
+import numpy as np
+import pytest
+import yaml
+from fmpy.util import read_csv
+
+from fmrac_cosim.cli import main
+
+CONFIG = """
+stop_time: 1.0
+step_size: 0.01
+output_interval: 0.1
+components:
+  ramp: {type: "user_slaves:Ramp", parameters: {rate: 3.0}}
+  gain: {type: "user_slaves:Gain"}
+connections:
+  - {from: ramp.y, to: gain.u}
+"""
+
+
+def write(tmp_path, text=CONFIG, name="demo.yaml"):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def test_run_writes_csv_and_metadata(tmp_path, capsys):
+    cfg = write(tmp_path)
+    assert main(["run", str(cfg), "-o", str(tmp_path / "out")]) == 0
+    data = read_csv(str(tmp_path / "out" / "demo.csv"))
+    assert data.dtype.names == ("time", "ramp.y", "gain.y")
+    np.testing.assert_allclose(data["time"], np.linspace(0, 1, 11), atol=1e-12)
+    np.testing.assert_allclose(data["ramp.y"], 3 * data["time"], atol=1e-12)
+    meta = yaml.safe_load((tmp_path / "out" / "demo.meta.yaml").read_text())
+    assert meta["status"] == "completed" and meta["end_time"] == 1.0
+    assert meta["coupling"]["type"] == "gauss_seidel"
+    assert "completed" in capsys.readouterr().out
+
+
+def test_set_overrides_a_parameter(tmp_path):
+    cfg = write(tmp_path)
+    assert main(["run", str(cfg), "-o", str(tmp_path), "--set", "gain.k=-1"]) == 0
+    data = read_csv(str(tmp_path / "demo.csv"))
+    # GS order ramp -> gain: gain sees ramp's output of the same step
+    np.testing.assert_allclose(data["gain.y"][1:], -3 * data["time"][1:], atol=1e-12)
+
+
+def test_a_diverging_run_exits_1_and_keeps_its_rows(tmp_path, capsys):
+    cfg = write(tmp_path)
+    code = main(["run", str(cfg), "-o", str(tmp_path), "--set", "gain.nan_after=0.5"])
+    assert code == 1
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: demo: diverged at t = 0.51 s: gain.y = nan is not finite")
+    assert len(err.splitlines()) == 1 and "results up to t = 0.51 s kept" in err
+    data = read_csv(str(tmp_path / "demo.csv"))
+    np.testing.assert_allclose(data["time"], [0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.51], atol=1e-12)
+    assert np.isnan(data["gain.y"][-1]) and np.all(np.isfinite(data["gain.y"][:-1]))
+    assert yaml.safe_load((tmp_path / "demo.meta.yaml").read_text())["status"] == "diverged"
+
+
+def test_config_error_exits_2_with_one_line(tmp_path, capsys):
+    cfg = write(tmp_path, CONFIG.replace("step_size", "step_sise"))
+    assert main(["validate", str(cfg)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "demo.yaml" in err and "step_sise" in err
+
+
+def test_unknown_variable_in_connection_names_it_with_a_hint(tmp_path, capsys):
+    cfg = write(tmp_path, CONFIG.replace("to: gain.u", "to: gain.uu"))
+    assert main(["validate", str(cfg)]) == 2
+    err = capsys.readouterr().err
+    assert "connections[0].to" in err and "'uu'" in err and "did you mean 'u'?" in err
+
+
+def test_connection_from_an_input_is_an_error(tmp_path, capsys):
+    cfg = write(tmp_path, CONFIG.replace("from: ramp.y, to: gain.u", "from: gain.u, to: gain.u"))
+    assert main(["validate", str(cfg)]) == 2
+    assert "causality 'input', expected 'output'" in capsys.readouterr().err
+
+
+def test_unknown_slave_type_is_a_config_error(tmp_path, capsys):
+    cfg = write(tmp_path, CONFIG.replace("user_slaves:Gain", "user_slaves:Nope"))
+    assert main(["validate", str(cfg)]) == 2
+    assert "components.gain.type" in capsys.readouterr().err
+
+
+def test_unknown_parameter_of_a_python_slave(tmp_path, capsys):
+    cfg = write(tmp_path, CONFIG.replace("rate: 3.0", "rat: 3.0"))
+    assert main(["validate", str(cfg)]) == 2
+    err = capsys.readouterr().err
+    assert "components.ramp.parameters.rat" in err and "did you mean 'rate'?" in err
+
+
+def test_validate_reports_a_valid_config(tmp_path, capsys):
+    assert main(["validate", str(write(tmp_path))]) == 0
+    assert "valid (2 components, 1 connections, 100 steps)" in capsys.readouterr().out
+
+
+def test_debug_shows_the_traceback(tmp_path):
+    cfg = write(tmp_path, CONFIG.replace("step_size", "step_sise"))
+    with pytest.raises(Exception, match="step_sise"):
+        main(["--debug", "validate", str(cfg)])

@@ -1,0 +1,26 @@
+"""User slaves for the CLI tests, loaded by ``type: user_slaves:Name``."""
+
+from __future__ import annotations
+
+import math
+
+from fmrac_cosim.slaves.python_slave import PythonSlave
+
+
+class Ramp(PythonSlave):
+    """y = rate * (t + dt): the value at the end of the step."""
+
+    OUTPUTS = {"y": 0.0}
+    PARAMETERS = {"rate": 1.0}
+
+    def step(self, t, dt, u):  # noqa: ANN001, ANN201
+        return [self.p["rate"] * (t + dt)]
+
+
+class Gain(PythonSlave):
+    INPUTS = {"u": 0.0}
+    OUTPUTS = {"y": 0.0}
+    PARAMETERS = {"k": 2.0, "nan_after": math.inf}
+
+    def step(self, t, dt, u):  # noqa: ANN001, ANN201
+        return [math.nan if t >= self.p["nan_after"] else self.p["k"] * u[0]]
