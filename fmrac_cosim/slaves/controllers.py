@@ -1,0 +1,297 @@
+"""Python slaves built on :mod:`fmrac_cosim.control`: reference models, FMRAC and RAC.
+
+Parameters are flat (YAML-friendly) and validated when the slave is built and whenever one is
+set: an unknown name or a wrong type/shape raises ``ValueError`` with a one-line message. Set
+between steps, a parameter takes effect from the next sample; the adaptive state is kept.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..control.fmrac import FMRAC_OUTPUTS, Fmrac
+from ..control.params import (
+    GAIN_PRESETS,
+    FmracBounds,
+    FmracParams,
+    PlantKnowns,
+    RacParams,
+    as_choice,
+    as_number,
+    as_pair,
+)
+from ..control.rac import RAC_OUTPUTS, Rac
+from ..control.reference_model import ReferenceModel, SignalFunction
+from ..control.signals import StepSignal, SumOfSines, TableSignal, TrackingSignal
+from .python_slave import PythonSlave
+
+_PI = math.pi
+
+
+class UnknownParameterError(ValueError, KeyError):
+    """A parameter name the slave does not have: a ``ValueError`` with a one-line message, and
+    a ``KeyError`` whose ``args[0]`` is the name (as the slave protocol raises)."""
+
+    def __init__(self, name: str, message: str) -> None:
+        super().__init__(name)
+        self.message = message
+
+    def __str__(self) -> str:
+        return self.message
+
+
+class ConfiguredSlave(PythonSlave):
+    """A Python slave whose parameters are checked by :meth:`configure` (all at once)."""
+
+    TYPE_NAME: ClassVar[str] = "python"
+
+    def __init__(self, name: str, parameters: Mapping[str, Any] | None = None) -> None:
+        self._ready = False
+        super().__init__(name, parameters)
+        self._ready = True
+        self.configure()
+
+    def configure(self) -> None:
+        """Validate ``self.p`` and build the typed parameters; ``ValueError`` if invalid."""
+
+    def set_parameter(self, name: str, value: object) -> None:
+        if name not in self.p:
+            if name in self._input_names:
+                super().set_parameter(name, as_number(name, value))
+                return
+            known = ", ".join(self.p)
+            message = f"parameter {name!r}: unknown for a {self.TYPE_NAME} slave; expected one of"
+            raise UnknownParameterError(name, f"{message} {known}")
+        old = self.p[name]
+        self.p[name] = value
+        if self._ready:
+            try:
+                self.configure()
+            except ValueError:
+                self.p[name] = old
+                raise
+
+
+# -- reference model ------------------------------------------------------------------------
+SIGNAL_KINDS = ("tracking", "step", "sines", "table")
+
+
+class ReferenceModelSlave(ConfiguredSlave):
+    """Both reference models (2) driven by ``signal``; outputs at ``t0`` and at each ``t + dt``.
+
+    ``signal``: ``tracking`` (the paper's), ``step`` (``amplitude``, from ``step_time``),
+    ``sines`` (per link ``amplitudes``, angular ``frequencies`` in rad/s, ``phases``), ``table``
+    (``file``: CSV ``time, r1, r2``, linear interpolation, relative to ``base_dir`` or the cwd).
+    """
+
+    TYPE_NAME = "reference_model"
+    OUTPUTS: ClassVar[Mapping[str, float]] = dict.fromkeys(
+        ("qm1", "dqm1", "qm2", "dqm2", "r1", "r2", "ddqm1", "ddqm2"), 0.0
+    )
+    PARAMETERS: ClassVar[Mapping[str, Any]] = {
+        "signal": "tracking",
+        "amplitude": _PI / 2,
+        "step_time": 0.0,
+        "amplitudes": ((_PI, 0.1 * _PI), (0.5 * _PI, 0.1 * _PI)),
+        "frequencies": ((0.5, 2.0), (1.0, 3.0)),
+        "phases": None,
+        "file": None,
+        "base_dir": None,
+        "substeps": 10,
+    }
+
+    def configure(self) -> None:
+        p = self.p
+        kind = as_choice("signal", p["signal"], SIGNAL_KINDS)
+        step = StepSignal(amplitude=p["amplitude"], step_time=p["step_time"])
+        signals: dict[str, SignalFunction] = {"tracking": TrackingSignal(), "step": step}
+        if kind == "sines":
+            signals["sines"] = SumOfSines(p["amplitudes"], p["frequencies"], p["phases"])
+        if kind == "table":
+            signals["table"] = read_reference_table(self._table_path())
+        if getattr(self, "model", None) is None:
+            self.model = ReferenceModel(substeps=p["substeps"])
+        else:
+            self.model.substeps = p["substeps"]
+        self.signal = signals[kind]
+
+    def _table_path(self) -> Path:
+        file, base_dir = self.p["file"], self.p["base_dir"]
+        if not isinstance(file, (str, Path)) or not str(file):
+            raise ValueError(
+                f"parameter 'file': expected a CSV path for signal table, got {file!r}"
+            )
+        if base_dir is not None and not isinstance(base_dir, (str, Path)):
+            raise ValueError(f"parameter 'base_dir': expected a directory path, got {base_dir!r}")
+        path = Path(file)
+        return path if path.is_absolute() else Path(base_dir or Path.cwd()) / path
+
+    def initialize(self, t0: float) -> None:
+        self.model.reset()
+        self.y[:] = self._outputs(self.signal(np.array([t0]))[:, 0])
+
+    def step(self, t: float, dt: float, u: np.ndarray) -> np.ndarray:
+        r_stages = self.model.advance(t, dt, self.signal)
+        return self._outputs(r_stages[:, -1])
+
+    def _outputs(self, r: np.ndarray) -> np.ndarray:
+        s = self.model.state
+        ddqm1, ddqm2 = self.model.acceleration(r)
+        return np.array([s[0], s[1], s[2], s[3], r[0], r[1], ddqm1, ddqm2])
+
+
+def read_reference_table(path: Path) -> TableSignal:
+    """A CSV with columns ``time, r1, r2`` (a header naming them is optional) as a signal."""
+    try:
+        with open(path, newline="") as handle:
+            rows = [
+                row for row in csv.reader(handle) if row and not row[0].lstrip().startswith("#")
+            ]
+    except OSError as exc:
+        raise ValueError(f"parameter 'file': cannot read {path} ({exc.strerror})") from None
+    columns = [0, 1, 2]
+    if rows and not _is_number(rows[0][0]):
+        names = [cell.strip() for cell in rows.pop(0)]
+        missing = [c for c in ("time", "r1", "r2") if c not in names]
+        if missing:
+            raise ValueError(f"parameter 'file': {path} has no column(s) {', '.join(missing)}")
+        columns = [names.index(c) for c in ("time", "r1", "r2")]
+    try:
+        data = np.array([[float(row[c]) for c in columns] for row in rows], dtype=float)
+    except (ValueError, IndexError):
+        raise ValueError(f"parameter 'file': {path} must hold numbers time, r1, r2") from None
+    if data.shape[0] == 0:
+        raise ValueError(f"parameter 'file': {path} has no data rows")
+    return TableSignal(data[:, 0], data[:, 1:].T)
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+# -- FMRAC ----------------------------------------------------------------------------------
+_FMRAC_INPUTS = ("q1", "dq1", "q2", "dq2", "qm1", "dqm1", "qm2", "dqm2", "r1", "r2")
+
+
+class FmracSlave(ConfiguredSlave):
+    """The FMRAC as a sampled-data controller: ``u_k`` from the inputs at ``t_k``, then ``φ``.
+
+    ``gains`` names a preset of :data:`GAIN_PRESETS`; ``gamma_p``/``gamma_i``, when given,
+    override the preset's. Outputs: the torques, then the internals of :data:`FMRAC_OUTPUTS`.
+    """
+
+    TYPE_NAME = "fmrac"
+    INPUTS: ClassVar[Mapping[str, float]] = dict.fromkeys(_FMRAC_INPUTS, 0.0)
+    OUTPUTS: ClassVar[Mapping[str, float]] = dict.fromkeys(FMRAC_OUTPUTS, 0.0)
+    PARAMETERS: ClassVar[Mapping[str, Any]] = {
+        "gains": "A",
+        "gamma_p": None,
+        "gamma_i": None,
+        "delta": 0.1,
+        "membership": "triangular",
+        "span": _PI / 2,
+        "dead_zone": 0.0,
+        "coupling_bound": True,
+        "b_lower": FmracBounds().b_lower,
+        "b_coupling": FmracBounds().b_coupling,
+        "d_bar": FmracBounds().d_bar,
+        "beta": FmracBounds().beta,
+    }
+
+    def configure(self) -> None:
+        p = self.p
+        preset = GAIN_PRESETS[as_choice("gains", p["gains"], GAIN_PRESETS)]
+        gamma_p, gamma_i = (
+            default if p[key] is None else as_pair(key, p[key], positive=True)
+            for key, default in (("gamma_p", preset.gamma_p), ("gamma_i", preset.gamma_i))
+        )
+        bounds = FmracBounds(
+            b_lower=p["b_lower"], b_coupling=p["b_coupling"], d_bar=p["d_bar"], beta=p["beta"]
+        )
+        self.params = FmracParams(
+            gamma_p=gamma_p,
+            gamma_i=gamma_i,
+            delta=p["delta"],
+            membership=p["membership"],
+            span=p["span"],
+            dead_zone=p["dead_zone"],
+            coupling_bound=p["coupling_bound"],
+            bounds=bounds,
+        )
+        if getattr(self, "controller", None) is not None:
+            self.controller.params = self.params
+
+    def initialize(self, t0: float) -> None:
+        self.controller = Fmrac(self.params)
+        self.y[:] = 0.0
+
+    def step(self, t: float, dt: float, u: np.ndarray) -> np.ndarray:
+        out = self.controller.control(u[0:4], u[4:8], u[8:10])
+        self.controller.update(dt)
+        return out
+
+
+# -- RAC ------------------------------------------------------------------------------------
+_RAC_INPUTS = ("q1", "dq1", "q2", "dq2", "qm1", "dqm1", "qm2", "dqm2", "ddqm1", "ddqm2")
+_RAC_DEFAULTS = RacParams()
+
+
+class RacSlave(ConfiguredSlave):
+    """The RAC (52)–(53) as a sampled-data controller; ``m*_hat`` are the estimates used.
+
+    Before the first sample the torques and ``S`` are 0 and ``m*_hat`` hold ``theta0``.
+    """
+
+    TYPE_NAME = "rac"
+    INPUTS: ClassVar[Mapping[str, float]] = dict.fromkeys(_RAC_INPUTS, 0.0)
+    OUTPUTS: ClassVar[Mapping[str, float]] = dict.fromkeys(RAC_OUTPUTS, 0.0)
+    PARAMETERS: ClassVar[Mapping[str, Any]] = {
+        "lambda": _RAC_DEFAULTS.lam,
+        "kd": _RAC_DEFAULTS.kd,
+        "gamma": _RAC_DEFAULTS.gamma,
+        "d0": _RAC_DEFAULTS.d0,
+        "delta": _RAC_DEFAULTS.delta,
+        "sigma0": _RAC_DEFAULTS.sigma0,
+        "M0": _RAC_DEFAULTS.M0,
+        "theta0": _RAC_DEFAULTS.theta0,
+        "l": _RAC_DEFAULTS.plant.l,
+        "g": _RAC_DEFAULTS.plant.g,
+        "kv1": _RAC_DEFAULTS.plant.kv1,
+        "kv2": _RAC_DEFAULTS.plant.kv2,
+    }
+
+    def configure(self) -> None:
+        p = self.p
+        plant = PlantKnowns(l=p["l"], g=p["g"], kv1=p["kv1"], kv2=p["kv2"])
+        self.params = RacParams(
+            lam=p["lambda"],
+            kd=p["kd"],
+            gamma=p["gamma"],
+            d0=p["d0"],
+            delta=p["delta"],
+            sigma0=p["sigma0"],
+            M0=p["M0"],
+            theta0=p["theta0"],
+            plant=plant,
+        )
+        if getattr(self, "controller", None) is not None:
+            self.controller.params = self.params
+
+    def initialize(self, t0: float) -> None:
+        self.controller = Rac(self.params)
+        self.y[:] = (0.0, 0.0, 0.0, 0.0, *self.params.theta0)
+
+    def step(self, t: float, dt: float, u: np.ndarray) -> np.ndarray:
+        out = self.controller.control(u[0:4], u[4:8], u[8:10])
+        self.controller.update(dt)
+        return out
