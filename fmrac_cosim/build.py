@@ -1,0 +1,240 @@
+"""Build the C plant models into FMI Model Exchange FMUs (FMI 2.0 and 3.0).
+
+A model is a directory (``plant_models/TwoLinkRobot``, ``tests/models/BouncingBall``...) with
+``config.h``, ``model.c``, ``buildDescription.xml`` and ``FMI2/`` and/or ``FMI3/``
+``modelDescription.xml``; the FMI glue shared by all models is ``plant_models/common``. The
+models are read from the repository checkout, found relative to this package, and are not
+installed as package data: building FMUs needs a checkout (and CMake and a C compiler).
+
+An FMU holds ``modelDescription.xml``, ``sources/`` (every C file and header plus a
+``buildDescription.xml`` listing the sources, so ``fmpy compile`` can rebuild it elsewhere) and
+``binaries/<platform>/<modelIdentifier>.so`` compiled with all warnings as errors.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
+from collections.abc import Iterable
+from pathlib import Path
+
+import fmpy
+from fmpy.build import build_platform_binary
+
+from .errors import FmuError
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+MODELS_DIR = REPO_ROOT / "plant_models"
+COMMON_DIR = MODELS_DIR / "common"
+FMUS_DIR = REPO_ROOT / "fmus"
+GLUE = {2: "fmi2_glue.c", 3: "fmi3_glue.c"}
+_C_FILES = ("*.c", "*.h")
+
+
+class BuildError(FmuError):
+    """A model's sources cannot be built into an FMU."""
+
+
+def fmu_name(model: str, fmi_version: int) -> str:
+    """``TwoLinkRobot.fmu`` for FMI 2, ``TwoLinkRobot-fmi3.fmu`` for FMI 3."""
+    return f"{model}.fmu" if fmi_version == 2 else f"{model}-fmi{fmi_version}.fmu"
+
+
+def model_description_path(model_dir: Path, fmi_version: int) -> Path:
+    """The model's ``FMI<version>/modelDescription.xml``."""
+    if fmi_version not in GLUE:
+        raise BuildError(f"FMI version must be 2 or 3, not {fmi_version!r}")
+    return Path(model_dir) / f"FMI{fmi_version}" / "modelDescription.xml"
+
+
+def source_files(model_dir: Path, fmi_version: int) -> list[Path]:
+    """Every file an FMU of this model and version is built from (for the staleness check)."""
+    model_dir = Path(model_dir)
+    files = [p for pattern in _C_FILES for p in sorted(model_dir.glob(pattern))]
+    files += sorted(COMMON_DIR.glob("*.h")) + [COMMON_DIR / GLUE[fmi_version]]
+    files += [model_dir / "buildDescription.xml", model_description_path(model_dir, fmi_version)]
+    return files
+
+
+def build_fmu(model_dir: Path, fmi_version: int = 2, out_dir: Path | None = None) -> Path:
+    """Compile ``model_dir`` for ``fmi_version`` and pack ``<out_dir>/<fmu_name>``; return it.
+
+    ``out_dir`` defaults to ``fmus/`` in the checkout. The FMU is written to a temporary file
+    and renamed, so a concurrent reader never sees half an archive.
+    """
+    model_dir = Path(model_dir).resolve()
+    xml = model_description_path(model_dir, fmi_version)
+    if not xml.is_file():
+        raise BuildError(f"{model_dir.name}: no {xml.relative_to(model_dir)} for FMI {fmi_version}")
+    identifier = _model_identifier(xml)
+    out_dir = Path(out_dir) if out_dir is not None else FMUS_DIR
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="fmrac-build-") as tmp:
+        unzip_dir = Path(tmp) / "fmu"
+        _stage(model_dir, fmi_version, identifier, unzip_dir)
+        _compile(unzip_dir, Path(tmp) / "build", model_dir.name)
+        _check_binary(unzip_dir, identifier, fmi_version)
+        return _pack(unzip_dir, out_dir / fmu_name(model_dir.name, fmi_version))
+
+
+def is_stale(fmu: Path, sources: Iterable[Path]) -> bool:
+    """True if ``fmu`` is missing or older than any of ``sources`` (a missing source counts)."""
+    if not fmu.is_file():
+        return True
+    built = fmu.stat().st_mtime_ns
+    return any(not src.is_file() or src.stat().st_mtime_ns > built for src in sources)
+
+
+def ensure_fmu(
+    model: str = "TwoLinkRobot",
+    fmi_version: int = 2,
+    *,
+    models_dir: Path | None = None,
+    fmus_dir: Path | None = None,
+) -> Path:
+    """Return ``fmus/<fmu_name>``, (re)building it first if it is missing or stale.
+
+    ``models_dir`` (default ``plant_models/``) and ``fmus_dir`` (default ``fmus/``) are there
+    for tests and other model collections.
+    """
+    model_dir = (models_dir if models_dir is not None else MODELS_DIR) / model
+    if not model_dir.is_dir():
+        raise BuildError(f"unknown model {model!r}: no directory {model_dir}")
+    fmu = (fmus_dir if fmus_dir is not None else FMUS_DIR) / fmu_name(model, fmi_version)
+    if is_stale(fmu, source_files(model_dir, fmi_version)):
+        build_fmu(model_dir, fmi_version, fmu.parent)
+    return fmu
+
+
+def list_models(models_dir: Path | None = None) -> list[str]:
+    """Names of the model directories (those with an ``FMI2`` or ``FMI3`` folder)."""
+    root = models_dir if models_dir is not None else MODELS_DIR
+    return sorted(
+        d.name for d in root.iterdir() if d.is_dir() and any(d.glob("FMI[23]/modelDescription.xml"))
+    )
+
+
+def build_all(
+    fmi_versions: Iterable[int] = (2, 3),
+    *,
+    models_dir: Path | None = None,
+    fmus_dir: Path | None = None,
+) -> list[Path]:
+    """Rebuild every model for every requested FMI version it has a model description for."""
+    root = models_dir if models_dir is not None else MODELS_DIR
+    built = []
+    for model in list_models(root):
+        for version in fmi_versions:
+            if model_description_path(root / model, version).is_file():
+                built.append(build_fmu(root / model, version, fmus_dir))
+    return built
+
+
+# -- steps of build_fmu ------------------------------------------------------------------------
+
+
+def _model_identifier(xml: Path) -> str:
+    interface = ET.parse(xml).getroot().find("ModelExchange")
+    if interface is None or not interface.get("modelIdentifier"):
+        raise BuildError(f"{xml}: no <ModelExchange modelIdentifier=...>")
+    return interface.get("modelIdentifier", "")
+
+
+def _stage(model_dir: Path, fmi_version: int, identifier: str, unzip_dir: Path) -> None:
+    """Lay out an extracted FMU: modelDescription.xml and sources/ with buildDescription.xml."""
+    sources = unzip_dir / "sources"
+    sources.mkdir(parents=True)
+    shutil.copy2(model_description_path(model_dir, fmi_version), unzip_dir / "modelDescription.xml")
+    common = sorted(COMMON_DIR.glob("*.h")) + [COMMON_DIR / GLUE[fmi_version]]
+    for src in [p for pattern in _C_FILES for p in model_dir.glob(pattern)] + common:
+        if (sources / src.name).exists():
+            raise BuildError(f"{model_dir.name}: {src.name} clashes with a file of the same name")
+        shutil.copy2(src, sources / src.name)
+    listed = _write_build_description(model_dir, fmi_version, identifier, sources)
+    if fmi_version == 2:
+        _check_fmi2_source_files(unzip_dir / "modelDescription.xml", listed)
+
+
+def _write_build_description(
+    model_dir: Path, fmi_version: int, identifier: str, sources: Path
+) -> list[str]:
+    """Copy buildDescription.xml with the version's glue appended; return the listed sources."""
+    tree = ET.parse(model_dir / "buildDescription.xml")
+    config = tree.getroot().find("BuildConfiguration")
+    file_set = config.find("SourceFileSet") if config is not None else None
+    if config is None or file_set is None or config.get("modelIdentifier") != identifier:
+        raise BuildError(
+            f"{model_dir.name}/buildDescription.xml: needs a BuildConfiguration with "
+            f'modelIdentifier="{identifier}" and a SourceFileSet'
+        )
+    glue = ET.Element("SourceFile", name=GLUE[fmi_version])
+    file_set.insert(len(file_set.findall("SourceFile")), glue)  # SourceFiles come first
+    listed = [f.get("name", "") for f in file_set.findall("SourceFile")]
+    missing = [name for name in listed if not (sources / name).is_file()]
+    if missing:
+        raise BuildError(f"{model_dir.name}: listed sources not found: {', '.join(missing)}")
+    ET.indent(tree)
+    tree.write(sources / "buildDescription.xml", encoding="UTF-8", xml_declaration=True)
+    return listed
+
+
+def _check_fmi2_source_files(xml: Path, listed: list[str]) -> None:
+    """FMI 2 importers may read <SourceFiles> instead: it must list the same files."""
+    files = [
+        f.get("name") for f in ET.parse(xml).getroot().iterfind("ModelExchange/SourceFiles/File")
+    ]
+    if sorted(files) != sorted(listed):
+        raise BuildError(
+            f"{xml}: <SourceFiles> lists {sorted(files)}, buildDescription.xml {sorted(listed)}"
+        )
+
+
+def _compile(unzip_dir: Path, build_dir: Path, model: str) -> None:
+    """Compile sources/ into binaries/<platform>/ with fmpy's CMake project, warnings as errors."""
+    build_dir.mkdir()
+    options = {"CMAKE_C_FLAGS:STRING": "/WX" if os.name == "nt" else "-Werror"}
+    if sys.platform.startswith("linux"):  # fmpy's CMakeLists does not link libm
+        options["CMAKE_SHARED_LINKER_FLAGS:STRING"] = "-Wl,--no-as-needed -lm"
+    try:
+        build_platform_binary(
+            unzip_dir.resolve(), build_dir=build_dir, all_warnings=True, cmake_options=options
+        )
+    except FileNotFoundError as exc:
+        raise BuildError(f"building {model}: CMake was not found ({exc})") from exc
+    except subprocess.CalledProcessError as exc:
+        raise BuildError(
+            f"building {model} failed ({' '.join(map(str, exc.cmd))} exited with "
+            f"{exc.returncode}); the compiler output is above"
+        ) from exc
+
+
+def _binary_path(unzip_dir: Path, identifier: str, fmi_version: int) -> Path:
+    platform = fmpy.platform if fmi_version == 2 else fmpy.platform_tuple
+    return unzip_dir / "binaries" / platform / f"{identifier}{fmpy.sharedLibraryExtension}"
+
+
+def _check_binary(unzip_dir: Path, identifier: str, fmi_version: int) -> None:
+    binary = _binary_path(unzip_dir, identifier, fmi_version)
+    if not binary.is_file():
+        raise BuildError(f"building {identifier}: the build produced no {binary.name}")
+
+
+def _pack(unzip_dir: Path, fmu: Path) -> Path:
+    """Zip unzip_dir into fmu (via a temporary file in the same directory)."""
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{fmu.stem}-", suffix=".tmp", dir=fmu.parent)
+    os.close(fd)
+    try:
+        with zipfile.ZipFile(tmp_name, "w", zipfile.ZIP_DEFLATED) as zf:
+            for path in sorted(p for p in unzip_dir.rglob("*") if p.is_file()):
+                zf.write(path, path.relative_to(unzip_dir).as_posix())
+        os.chmod(tmp_name, 0o644)
+        os.replace(tmp_name, fmu)
+    except BaseException:
+        Path(tmp_name).unlink(missing_ok=True)
+        raise
+    return fmu

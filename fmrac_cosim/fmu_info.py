@@ -1,0 +1,53 @@
+"""A readable summary of an FMU: header line and a table of its variables."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from fmpy import read_model_description
+from fmpy.model_description import ModelDescription, ModelVariable
+
+COLUMNS = ("name", "causality", "variability", "type", "unit", "start")
+
+
+def format_fmu_info(path: Path) -> str:
+    """Model name, FMI version, interfaces and GUID, then one row per variable."""
+    md = read_model_description(str(path))
+    rows = [COLUMNS] + [_row(v) for v in md.modelVariables]
+    widths = [max(len(row[i]) for row in rows) for i in range(len(COLUMNS))]
+    lines = [_header(md), ""]
+    for i, row in enumerate(rows):
+        lines.append("  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip())
+        if i == 0:
+            lines.append("  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def _header(md: ModelDescription) -> str:
+    interfaces = [
+        label
+        for label, present in (
+            ("ME", md.modelExchange),
+            ("CS", md.coSimulation),
+            ("SE", getattr(md, "scheduledExecution", None)),
+        )
+        if present is not None
+    ]
+    token = "GUID" if md.fmiVersion == "2.0" else "instantiationToken"
+    return (
+        f"{md.modelName}  FMI {md.fmiVersion}  {'+'.join(interfaces) or 'no interface'}  "
+        f"{token} {md.guid}  (variables: {len(md.modelVariables)}, continuous states: "
+        f"{md.numberOfContinuousStates}, event indicators: {md.numberOfEventIndicators})"
+    )
+
+
+def _row(v: ModelVariable) -> tuple[str, ...]:
+    unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+    return (
+        v.name,
+        v.causality or "",
+        v.variability or "",
+        v.type,
+        unit or "",
+        "" if v.start is None else str(v.start),
+    )

@@ -1,0 +1,705 @@
+/*
+ * FMI 2.0 Model Exchange glue for any model written against model.h.
+ *
+ * Every function of fmi2Functions.h is exported (importers such as fmpy resolve all of them);
+ * the Co-Simulation and directional-derivative functions return fmi2Error with a log message.
+ * Errors are always logged; event messages only with debug logging on.
+ */
+#include "fmi2Functions.h"
+#include "glue.h"
+
+typedef struct {
+    ModelInstance model; /* first member: the glue casts between the two */
+    char *name;
+    fmi2CallbackFunctions callbacks;
+    bool loggingOn;
+} Instance;
+
+/* ---- logging ------------------------------------------------------------------------------ */
+
+static void emit(const fmi2CallbackFunctions *cb, const char *name, fmi2Status status,
+                 const char *category, const char *message)
+{
+    if (cb && cb->logger) {
+        char escaped[2 * GLUE_MESSAGE_SIZE];
+        glue_escape_percent(escaped, sizeof escaped, message);
+        cb->logger(cb->componentEnvironment, name ? name : "?", status, category, escaped);
+    }
+}
+
+static void log_error(const Instance *inst, const char *format, ...) MODEL_PRINTF_FORMAT(2, 3);
+
+static void log_error(const Instance *inst, const char *format, ...)
+{
+    char message[GLUE_MESSAGE_SIZE];
+    va_list args;
+    va_start(args, format);
+    vsnprintf(message, sizeof message, format, args);
+    va_end(args);
+    emit(&inst->callbacks, inst->name, fmi2Error, "logStatusError", message);
+}
+
+void model_log_event(const ModelInstance *m, const char *format, ...)
+{
+    const Instance *inst = (const Instance *)m;
+    if (!inst->loggingOn) {
+        return;
+    }
+    char message[GLUE_MESSAGE_SIZE];
+    va_list args;
+    va_start(args, format);
+    vsnprintf(message, sizeof message, format, args);
+    va_end(args);
+    emit(&inst->callbacks, inst->name, fmi2OK, "logEvents", message);
+}
+
+/* ---- argument and state checks ------------------------------------------------------------ */
+
+static bool allowed(Instance *inst, const char *fn, unsigned mask)
+{
+    if (!inst) {
+        return false;
+    }
+    if (!(inst->model.mode & mask)) {
+        log_error(inst, "%s must not be called in %s", fn, glue_mode_name(inst->model.mode));
+        return false;
+    }
+    return true;
+}
+
+static bool arrays_given(Instance *inst, const char *fn, size_t n, const void *a, const void *b)
+{
+    if (n > 0 && (!a || !b)) {
+        log_error(inst, "%s: NULL array argument", fn);
+        return false;
+    }
+    return true;
+}
+
+static bool access_ok(Instance *inst, const char *fn, ValueReference vr, VariableType type,
+                      bool set)
+{
+    const char *problem = glue_access_problem(inst->model.mode, vr, type, set);
+    if (problem) {
+        char message[GLUE_MESSAGE_SIZE];
+        glue_access_message(message, sizeof message, fn, vr, problem);
+        log_error(inst, "%s", message);
+        return false;
+    }
+    return true;
+}
+
+static bool size_ok(Instance *inst, const char *fn, const char *what, size_t n, size_t expected)
+{
+    if (n != expected) {
+        log_error(inst, "%s: %s is %zu, the model has %zu", fn, what, n, expected);
+        return false;
+    }
+    return true;
+}
+
+static fmi2Status not_supported(fmi2Component c, const char *fn)
+{
+    Instance *inst = (Instance *)c;
+    if (inst) {
+        log_error(inst, "%s is not supported: this FMU implements Model Exchange only and "
+                        "provides no directional derivatives", fn);
+    }
+    return fmi2Error;
+}
+
+static fmi2Status no_variables_of_type(fmi2Component c, const char *fn, const char *type,
+                                       const fmi2ValueReference vr[], size_t nvr)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, fn, MASK_ANY)) {
+        return fmi2Error;
+    }
+    if (nvr == 0) {
+        return fmi2OK;
+    }
+    if (!vr) {
+        log_error(inst, "%s: NULL array argument", fn);
+        return fmi2Error;
+    }
+    char message[GLUE_MESSAGE_SIZE];
+    glue_access_message(message, sizeof message, fn, vr[0], "the model has no variables of type");
+    log_error(inst, "%s %s", message, type);
+    return fmi2Error;
+}
+
+/* ---- inquiry, logging, instantiation ------------------------------------------------------ */
+
+const char *fmi2GetTypesPlatform(void)
+{
+    return fmi2TypesPlatform;
+}
+
+const char *fmi2GetVersion(void)
+{
+    return fmi2Version;
+}
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                               const fmi2String categories[])
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2SetDebugLogging", MASK_ANY)) {
+        return fmi2Error;
+    }
+    GLUE_UNUSED(nCategories);
+    GLUE_UNUSED(categories);
+    inst->loggingOn = loggingOn != fmi2False;
+    return fmi2OK;
+}
+
+static char *copy_string(const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *copy = malloc(n);
+    if (copy) {
+        memcpy(copy, s, n);
+    }
+    return copy;
+}
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation,
+                              const fmi2CallbackFunctions *functions, fmi2Boolean visible,
+                              fmi2Boolean loggingOn)
+{
+    GLUE_UNUSED(fmuResourceLocation);
+    GLUE_UNUSED(visible);
+    const char *name = instanceName ? instanceName : "?";
+    if (fmuType != fmi2ModelExchange) {
+        emit(functions, name, fmi2Error, "logStatusError",
+             "fmi2Instantiate: only Model Exchange (fmi2ModelExchange) is supported");
+        return NULL;
+    }
+    if (!fmuGUID || strcmp(fmuGUID, INSTANTIATION_TOKEN) != 0) {
+        emit(functions, name, fmi2Error, "logStatusError",
+             "fmi2Instantiate: the GUID does not match the binary (" INSTANTIATION_TOKEN ")");
+        return NULL;
+    }
+    Instance *inst = calloc(1, sizeof(Instance));
+    char *name_copy = copy_string(name);
+    if (!inst || !name_copy) {
+        free(inst);
+        free(name_copy);
+        emit(functions, name, fmi2Error, "logStatusError", "fmi2Instantiate: out of memory");
+        return NULL;
+    }
+    inst->name = name_copy;
+    if (functions) {
+        inst->callbacks = *functions;
+    }
+    inst->loggingOn = loggingOn != fmi2False;
+    inst->model.mode = MODE_INSTANTIATED;
+    inst->model.time = 0.0;
+    model_set_start_values(&inst->model.data);
+    return inst;
+}
+
+void fmi2FreeInstance(fmi2Component c)
+{
+    Instance *inst = (Instance *)c;
+    if (inst) {
+        free(inst->name);
+        free(inst);
+    }
+}
+
+/* ---- initialisation, termination, reset --------------------------------------------------- */
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2SetupExperiment", MODE_INSTANTIATED)) {
+        return fmi2Error;
+    }
+    GLUE_UNUSED(toleranceDefined);
+    GLUE_UNUSED(tolerance);
+    GLUE_UNUSED(stopTimeDefined);
+    GLUE_UNUSED(stopTime);
+    inst->model.time = startTime;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2EnterInitializationMode", MODE_INSTANTIATED)) {
+        return fmi2Error;
+    }
+    inst->model.mode = MODE_INITIALIZATION;
+    return fmi2OK;
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2ExitInitializationMode", MODE_INITIALIZATION)) {
+        return fmi2Error;
+    }
+    const char *problem = model_initialize(&inst->model);
+    if (problem) {
+        log_error(inst, "fmi2ExitInitializationMode: %s", problem);
+        return fmi2Error;
+    }
+    inst->model.mode = MODE_EVENT;
+    return fmi2OK;
+}
+
+fmi2Status fmi2Terminate(fmi2Component c)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2Terminate", MASK_RUNNING)) {
+        return fmi2Error;
+    }
+    inst->model.mode = MODE_TERMINATED;
+    return fmi2OK;
+}
+
+fmi2Status fmi2Reset(fmi2Component c)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2Reset", MASK_ANY)) {
+        return fmi2Error;
+    }
+    inst->model.mode = MODE_INSTANTIATED;
+    inst->model.time = 0.0;
+    model_set_start_values(&inst->model.data);
+    return fmi2OK;
+}
+
+/* ---- variable access ---------------------------------------------------------------------- */
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                       fmi2Real value[])
+{
+    Instance *inst = (Instance *)c;
+    const char *fn = "fmi2GetReal";
+    if (!allowed(inst, fn, MASK_ANY) || !arrays_given(inst, fn, nvr, vr, value)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        if (!access_ok(inst, fn, vr[i], TYPE_FLOAT64, false)) {
+            return fmi2Error;
+        }
+        value[i] = model_get_float64(&inst->model, vr[i]);
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                          fmi2Integer value[])
+{
+    Instance *inst = (Instance *)c;
+    const char *fn = "fmi2GetInteger";
+    if (!allowed(inst, fn, MASK_ANY) || !arrays_given(inst, fn, nvr, vr, value)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        if (!access_ok(inst, fn, vr[i], TYPE_INT32, false)) {
+            return fmi2Error;
+        }
+        value[i] = (fmi2Integer)model_get_int32(&inst->model, vr[i]);
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                          fmi2Boolean value[])
+{
+    GLUE_UNUSED(value);
+    return no_variables_of_type(c, "fmi2GetBoolean", "Boolean", vr, nvr);
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                         fmi2String value[])
+{
+    GLUE_UNUSED(value);
+    return no_variables_of_type(c, "fmi2GetString", "String", vr, nvr);
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                       const fmi2Real value[])
+{
+    Instance *inst = (Instance *)c;
+    const char *fn = "fmi2SetReal";
+    if (!allowed(inst, fn, MASK_BEFORE_INIT_END | MODE_EVENT | MODE_CONTINUOUS) ||
+        !arrays_given(inst, fn, nvr, vr, value)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        if (!access_ok(inst, fn, vr[i], TYPE_FLOAT64, true)) {
+            return fmi2Error;
+        }
+        const char *problem = isfinite(value[i]) ? model_set_float64(&inst->model, vr[i], value[i])
+                                                 : "the value is not finite";
+        if (problem) {
+            char message[GLUE_MESSAGE_SIZE];
+            glue_access_message(message, sizeof message, fn, vr[i], problem);
+            log_error(inst, "%s (value %g)", message, value[i]);
+            return fmi2Error;
+        }
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                          const fmi2Integer value[])
+{
+    Instance *inst = (Instance *)c;
+    const char *fn = "fmi2SetInteger";
+    if (!allowed(inst, fn, MASK_BEFORE_INIT_END | MODE_EVENT) ||
+        !arrays_given(inst, fn, nvr, vr, value)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        if (!access_ok(inst, fn, vr[i], TYPE_INT32, true)) {
+            return fmi2Error;
+        }
+        const char *problem = model_set_int32(&inst->model, vr[i], (int32_t)value[i]);
+        if (problem) {
+            char message[GLUE_MESSAGE_SIZE];
+            glue_access_message(message, sizeof message, fn, vr[i], problem);
+            log_error(inst, "%s (value %d)", message, (int)value[i]);
+            return fmi2Error;
+        }
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                          const fmi2Boolean value[])
+{
+    GLUE_UNUSED(value);
+    return no_variables_of_type(c, "fmi2SetBoolean", "Boolean", vr, nvr);
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                         const fmi2String value[])
+{
+    GLUE_UNUSED(value);
+    return no_variables_of_type(c, "fmi2SetString", "String", vr, nvr);
+}
+
+/* ---- FMU state ---------------------------------------------------------------------------- */
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2GetFMUstate", MASK_ANY) || !arrays_given(inst, "fmi2GetFMUstate", 1,
+                                                                        FMUstate, FMUstate)) {
+        return fmi2Error;
+    }
+    GlueSnapshot *s = *FMUstate;
+    if (s && glue_snapshot_valid(s)) {
+        s->state = inst->model; /* reuse the caller's earlier state */
+        return fmi2OK;
+    }
+    s = glue_snapshot_new(&inst->model);
+    if (!s) {
+        log_error(inst, "fmi2GetFMUstate: out of memory");
+        return fmi2Error;
+    }
+    *FMUstate = s;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2SetFMUstate", MASK_ANY)) {
+        return fmi2Error;
+    }
+    const GlueSnapshot *s = FMUstate;
+    if (!glue_snapshot_valid(s)) {
+        log_error(inst, "fmi2SetFMUstate: not an FMU state of this model");
+        return fmi2Error;
+    }
+    inst->model = s->state;
+    return fmi2OK;
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2FreeFMUstate", MASK_ANY)) {
+        return fmi2Error;
+    }
+    if (FMUstate) {
+        free(*FMUstate);
+        *FMUstate = NULL;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2SerializedFMUstateSize", MASK_ANY)) {
+        return fmi2Error;
+    }
+    if (!glue_snapshot_valid(FMUstate) || !size) {
+        log_error(inst, "fmi2SerializedFMUstateSize: invalid FMU state or size pointer");
+        return fmi2Error;
+    }
+    *size = sizeof(GlueSnapshot);
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate,
+                                 fmi2Byte serializedState[], size_t size)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2SerializeFMUstate", MASK_ANY)) {
+        return fmi2Error;
+    }
+    if (!glue_snapshot_valid(FMUstate) || !serializedState || size < sizeof(GlueSnapshot)) {
+        log_error(inst, "fmi2SerializeFMUstate: invalid FMU state or buffer too small");
+        return fmi2Error;
+    }
+    memcpy(serializedState, FMUstate, sizeof(GlueSnapshot));
+    return fmi2OK;
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[],
+                                   size_t size, fmi2FMUstate *FMUstate)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2DeSerializeFMUstate", MASK_ANY)) {
+        return fmi2Error;
+    }
+    GlueSnapshot *s = glue_snapshot_from_bytes(serializedState, size);
+    if (!s || !FMUstate) {
+        free(s);
+        log_error(inst, "fmi2DeSerializeFMUstate: the bytes are not an FMU state of this model");
+        return fmi2Error;
+    }
+    if (glue_snapshot_valid(*FMUstate)) {
+        memcpy(*FMUstate, s, sizeof(GlueSnapshot)); /* reuse the caller's earlier state */
+        free(s);
+    } else {
+        *FMUstate = s;
+    }
+    return fmi2OK;
+}
+
+/* ---- not provided ------------------------------------------------------------------------- */
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[],
+                                        size_t nUnknown, const fmi2ValueReference vKnown_ref[],
+                                        size_t nKnown, const fmi2Real dvKnown[],
+                                        fmi2Real dvUnknown[])
+{
+    GLUE_UNUSED(vUnknown_ref);
+    GLUE_UNUSED(nUnknown);
+    GLUE_UNUSED(vKnown_ref);
+    GLUE_UNUSED(nKnown);
+    GLUE_UNUSED(dvKnown);
+    GLUE_UNUSED(dvUnknown);
+    return not_supported(c, "fmi2GetDirectionalDerivative");
+}
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                       size_t nvr, const fmi2Integer order[],
+                                       const fmi2Real value[])
+{
+    GLUE_UNUSED(vr);
+    GLUE_UNUSED(nvr);
+    GLUE_UNUSED(order);
+    GLUE_UNUSED(value);
+    return not_supported(c, "fmi2SetRealInputDerivatives");
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                        size_t nvr, const fmi2Integer order[], fmi2Real value[])
+{
+    GLUE_UNUSED(vr);
+    GLUE_UNUSED(nvr);
+    GLUE_UNUSED(order);
+    GLUE_UNUSED(value);
+    return not_supported(c, "fmi2GetRealOutputDerivatives");
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
+                      fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
+{
+    GLUE_UNUSED(currentCommunicationPoint);
+    GLUE_UNUSED(communicationStepSize);
+    GLUE_UNUSED(noSetFMUStatePriorToCurrentPoint);
+    return not_supported(c, "fmi2DoStep");
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c)
+{
+    return not_supported(c, "fmi2CancelStep");
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
+{
+    GLUE_UNUSED(s);
+    GLUE_UNUSED(value);
+    return not_supported(c, "fmi2GetStatus");
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
+{
+    GLUE_UNUSED(s);
+    GLUE_UNUSED(value);
+    return not_supported(c, "fmi2GetRealStatus");
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
+{
+    GLUE_UNUSED(s);
+    GLUE_UNUSED(value);
+    return not_supported(c, "fmi2GetIntegerStatus");
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
+{
+    GLUE_UNUSED(s);
+    GLUE_UNUSED(value);
+    return not_supported(c, "fmi2GetBooleanStatus");
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
+{
+    GLUE_UNUSED(s);
+    GLUE_UNUSED(value);
+    return not_supported(c, "fmi2GetStringStatus");
+}
+
+/* ---- Model Exchange ----------------------------------------------------------------------- */
+
+fmi2Status fmi2EnterEventMode(fmi2Component c)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2EnterEventMode", MODE_CONTINUOUS)) {
+        return fmi2Error;
+    }
+    inst->model.mode = MODE_EVENT;
+    return fmi2OK;
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *eventInfo)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2NewDiscreteStates", MODE_EVENT) ||
+        !arrays_given(inst, "fmi2NewDiscreteStates", 1, eventInfo, eventInfo)) {
+        return fmi2Error;
+    }
+    EventUpdate update = {false, false, false, 0.0};
+    model_event_update(&inst->model, &update);
+    eventInfo->newDiscreteStatesNeeded = fmi2False;
+    eventInfo->terminateSimulation = update.terminateSimulation ? fmi2True : fmi2False;
+    eventInfo->nominalsOfContinuousStatesChanged = fmi2False;
+    eventInfo->valuesOfContinuousStatesChanged =
+        update.valuesOfContinuousStatesChanged ? fmi2True : fmi2False;
+    eventInfo->nextEventTimeDefined = update.nextEventTimeDefined ? fmi2True : fmi2False;
+    eventInfo->nextEventTime = update.nextEventTimeDefined ? update.nextEventTime : 0.0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2EnterContinuousTimeMode", MODE_EVENT)) {
+        return fmi2Error;
+    }
+    inst->model.mode = MODE_CONTINUOUS;
+    return fmi2OK;
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c,
+                                       fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean *enterEventMode,
+                                       fmi2Boolean *terminateSimulation)
+{
+    Instance *inst = (Instance *)c;
+    GLUE_UNUSED(noSetFMUStatePriorToCurrentPoint);
+    if (!allowed(inst, "fmi2CompletedIntegratorStep", MODE_CONTINUOUS) ||
+        !arrays_given(inst, "fmi2CompletedIntegratorStep", 1, enterEventMode,
+                      terminateSimulation)) {
+        return fmi2Error;
+    }
+    *enterEventMode = fmi2False;
+    *terminateSimulation = fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time)
+{
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "fmi2SetTime", MODE_EVENT | MODE_CONTINUOUS)) {
+        return fmi2Error;
+    }
+    inst->model.time = time;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx)
+{
+    Instance *inst = (Instance *)c;
+    const char *fn = "fmi2SetContinuousStates";
+    if (!allowed(inst, fn, MODE_CONTINUOUS) || !size_ok(inst, fn, "nx", nx, NX) ||
+        !arrays_given(inst, fn, nx, x, x)) {
+        return fmi2Error;
+    }
+    model_set_states(&inst->model, x);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx)
+{
+    Instance *inst = (Instance *)c;
+    const char *fn = "fmi2GetDerivatives";
+    if (!allowed(inst, fn, MASK_EVALUATE) || !size_ok(inst, fn, "nx", nx, NX) ||
+        !arrays_given(inst, fn, nx, derivatives, derivatives)) {
+        return fmi2Error;
+    }
+    model_derivatives(&inst->model, derivatives);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni)
+{
+    Instance *inst = (Instance *)c;
+    const char *fn = "fmi2GetEventIndicators";
+    if (!allowed(inst, fn, MASK_EVALUATE) || !size_ok(inst, fn, "ni", ni, NZ) ||
+        !arrays_given(inst, fn, ni, eventIndicators, eventIndicators)) {
+        return fmi2Error;
+    }
+    model_event_indicators(&inst->model, eventIndicators);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx)
+{
+    Instance *inst = (Instance *)c;
+    const char *fn = "fmi2GetContinuousStates";
+    if (!allowed(inst, fn, MASK_EVALUATE) || !size_ok(inst, fn, "nx", nx, NX) ||
+        !arrays_given(inst, fn, nx, x, x)) {
+        return fmi2Error;
+    }
+    model_get_states(&inst->model, x);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx)
+{
+    Instance *inst = (Instance *)c;
+    const char *fn = "fmi2GetNominalsOfContinuousStates";
+    if (!allowed(inst, fn, MASK_ANY) || !size_ok(inst, fn, "nx", nx, NX) ||
+        !arrays_given(inst, fn, nx, x_nominal, x_nominal)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nx; i++) {
+        x_nominal[i] = 1.0;
+    }
+    return fmi2OK;
+}

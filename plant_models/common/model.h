@@ -1,0 +1,126 @@
+/*
+ * The interface between one model and the FMI glue.
+ *
+ * A model is a directory with config.h (identifier, instantiation token, value references,
+ * NX/NZ, the ModelData struct) and model.c (variable table, start values, physics, events).
+ * The glue (fmi2_glue.c or fmi3_glue.c, one per binary) owns the FMI state machine, argument
+ * checks, logging and FMU-state handling, and calls only the functions declared here.
+ *
+ * Variables are scalars of type Float64 (FMI 2 Real) or Int32 (FMI 2 Integer) with contiguous
+ * value references 0 .. N_VARIABLES - 1; MODEL_VARIABLES is indexed by value reference.
+ */
+#ifndef MODEL_H
+#define MODEL_H
+
+#include <math.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "config.h"
+
+typedef unsigned int ValueReference;
+
+/* The model interface is internal to the binary: only the FMI functions are exported. */
+#if defined(__GNUC__) && !defined(_WIN32)
+#define MODEL_INTERNAL __attribute__((visibility("hidden")))
+#else
+#define MODEL_INTERNAL
+#endif
+
+/* Interface states of an instance; bit flags so the glue can test against masks. */
+typedef enum {
+    MODE_INSTANTIATED = 1,
+    MODE_INITIALIZATION = 2,
+    MODE_EVENT = 4,
+    MODE_CONTINUOUS = 8,
+    MODE_TERMINATED = 16
+} Mode;
+
+/* BOOLEAN and STRING exist only so the glue can reject those calls by type. */
+typedef enum { TYPE_FLOAT64, TYPE_INT32, TYPE_BOOLEAN, TYPE_STRING, TYPE_OTHER } VariableType;
+
+/* What may be set through the setters and when (the glue enforces it). */
+typedef enum {
+    KIND_INDEPENDENT, /* time: never set through setters */
+    KIND_PARAMETER,   /* fixed parameter: before exitInitializationMode */
+    KIND_STATE,       /* continuous state: its start value, before exitInitializationMode */
+    KIND_INPUT,       /* any time until terminate (Int32 inputs not in continuous-time mode) */
+    KIND_CALCULATED   /* outputs and locals: never set */
+} VariableKind;
+
+typedef struct {
+    const char *name;
+    VariableType type;
+    VariableKind kind;
+} VariableInfo;
+
+/* Defined in model.c, indexed by value reference. */
+MODEL_INTERNAL extern const VariableInfo MODEL_VARIABLES[N_VARIABLES];
+
+/* Result of one event-mode update (newDiscreteStates / updateDiscreteStates). */
+typedef struct {
+    bool valuesOfContinuousStatesChanged;
+    bool terminateSimulation;
+    bool nextEventTimeDefined;
+    double nextEventTime;
+} EventUpdate;
+
+/* The complete, pointer-free state of an instance: what get/setFMUState copies. */
+typedef struct {
+    Mode mode;
+    double time;
+    ModelData data;
+} ModelInstance;
+
+/* Tolerance for "time has reached an event time", relative like math.isclose in fmpy. */
+#define EVENT_TIME_TOLERANCE 1e-9
+
+static inline bool time_reached(double time, double event_time)
+{
+    return time >= event_time - EVENT_TIME_TOLERANCE * fmax(1.0, fabs(event_time));
+}
+
+/* ---- implemented by model.c -------------------------------------------------------------- */
+
+/* Start values of all variables (instantiate and reset). */
+MODEL_INTERNAL void model_set_start_values(ModelData *data);
+
+/* At exitInitializationMode: check parameters, set initial discrete states.
+ * Returns NULL or a message saying what is wrong. */
+MODEL_INTERNAL const char *model_initialize(ModelInstance *m);
+
+/* Getters: vr is a known variable of this type. */
+MODEL_INTERNAL double model_get_float64(const ModelInstance *m, ValueReference vr);
+MODEL_INTERNAL int32_t model_get_int32(const ModelInstance *m, ValueReference vr);
+
+/* Setters: vr is known, of this type and settable now. Return NULL or why the value is bad. */
+MODEL_INTERNAL const char *model_set_float64(ModelInstance *m, ValueReference vr, double value);
+MODEL_INTERNAL const char *model_set_int32(ModelInstance *m, ValueReference vr, int32_t value);
+
+/* The state vector x (NX entries) in the order of the model description's derivatives. */
+MODEL_INTERNAL void model_get_states(const ModelInstance *m, double x[]);
+MODEL_INTERNAL void model_set_states(ModelInstance *m, const double x[]);
+
+/* dx/dt at the current time, states and inputs (NX entries). */
+MODEL_INTERNAL void model_derivatives(const ModelInstance *m, double dx[]);
+
+/* Event indicators (NZ entries). */
+MODEL_INTERNAL void model_event_indicators(const ModelInstance *m, double z[]);
+
+/* Event mode: update discrete states at m->time, report the next time event. */
+MODEL_INTERNAL void model_event_update(ModelInstance *m, EventUpdate *update);
+
+/* ---- implemented by the glue -------------------------------------------------------------- */
+
+#if defined(__GNUC__)
+#define MODEL_PRINTF_FORMAT(f, a) __attribute__((format(printf, f, a)))
+#else
+#define MODEL_PRINTF_FORMAT(f, a)
+#endif
+
+/* Log an event-category message (only when debug logging is on). */
+MODEL_INTERNAL void model_log_event(const ModelInstance *m, const char *format, ...)
+    MODEL_PRINTF_FORMAT(2, 3);
+
+#endif /* MODEL_H */

@@ -1,0 +1,42 @@
+"""Shared fixtures: the robot FMUs (built once per session) and test-model FMUs."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from fmrac_cosim.build import build_fmu, ensure_fmu
+
+TEST_MODELS_DIR = Path(__file__).resolve().parent / "models"
+
+
+@pytest.fixture(scope="session")
+def robot_fmu2() -> Path:
+    """fmus/TwoLinkRobot.fmu (FMI 2.0 ME), rebuilt if missing or stale."""
+    return ensure_fmu("TwoLinkRobot", 2)
+
+
+@pytest.fixture(scope="session")
+def robot_fmu3() -> Path:
+    """fmus/TwoLinkRobot-fmi3.fmu (FMI 3.0 ME), rebuilt if missing or stale."""
+    return ensure_fmu("TwoLinkRobot", 3)
+
+
+@pytest.fixture(scope="session")
+def test_model_fmu(tmp_path_factory: pytest.TempPathFactory) -> Callable[..., Path]:
+    """``test_model_fmu("BouncingBall", fmi_version=2)``: build tests/models/<name> once.
+
+    The FMUs go to a session temporary directory, not to fmus/.
+    """
+    out_dir = tmp_path_factory.mktemp("test_model_fmus")
+    built: dict[tuple[str, int], Path] = {}
+
+    def build(name: str, fmi_version: int = 2) -> Path:
+        key = (name, fmi_version)
+        if key not in built:
+            built[key] = build_fmu(TEST_MODELS_DIR / name, fmi_version, out_dir)
+        return built[key]
+
+    return build
