@@ -18,9 +18,9 @@ def coulomb(dq: np.ndarray, mode: int, eps: float) -> np.ndarray:
 
 
 def robot_rhs(
-    x: np.ndarray, tau: np.ndarray, p: dict, mode: int = 2, eps: float = 0.01
+    x: np.ndarray, tau: np.ndarray, p: dict, mode: int = 2, eps: float = 0.01, fc=None
 ) -> np.ndarray:
-    """d/dt [q1, dq1, q2, dq2] for torques ``tau``."""
+    """d/dt [q1, dq1, q2, dq2] for torques ``tau`` (``fc``: frozen Coulomb torques, if given)."""
     q1, dq1, q2, dq2 = x
     l, m1, m2, g = p["l"], p["m1"], p["m2"], p["g"]
     c2, s2 = np.cos(q2), np.sin(q2)
@@ -35,8 +35,8 @@ def robot_rhs(
         ]
     )
     dq = np.array([dq1, dq2])
-    fric = np.array([p["kv1"], p["kv2"]]) * dq + np.array([p["kc1"], p["kc2"]]) * coulomb(
-        dq, mode, eps
-    )
+    kc = np.array([p["kc1"], p["kc2"]])
+    fc = kc * coulomb(dq, mode, eps) if fc is None else fc
+    fric = np.array([p["kv1"], p["kv2"]]) * dq + fc
     ddq = np.linalg.solve(np.array([[d11, d12], [d12, d22]]), np.asarray(tau) - cdq - grav - fric)
     return np.array([dq1, ddq[0], dq2, ddq[1]])

@@ -189,11 +189,17 @@ class RobotME:
     def set_int(self, name: str, value: int) -> None:
         (self.fmu.setInt32 if self.fmi3 else self.fmu.setInteger)([self.vr[name]], [value])
 
-    def derivatives(self, t: float, x: np.ndarray, tau: np.ndarray | None = None) -> np.ndarray:
+    def derivatives(
+        self, t: float, x: np.ndarray, tau: np.ndarray | None = None, settle: bool = False
+    ) -> np.ndarray:
+        """dx at (t, x, tau); ``settle``: run an event iteration there first (the sign mode's
+        slip directions are discrete states, updated only at events)."""
         if tau is not None:
             self.set_real({"tau1": tau[0], "tau2": tau[1]})
         self.fmu.setTime(t)
         self.fmu.setContinuousStates((ctypes.c_double * 4)(*x), 4)
+        if settle:
+            self.event(t)
         dx = (ctypes.c_double * 4)()
         if self.fmi3:
             self.fmu.getContinuousStateDerivatives(dx, 4)
@@ -326,7 +332,9 @@ def test_derivatives_equal_numpy_model(open_robot: OpenRobot, coulomb: int) -> N
     robot = open_robot(params, coulomb)
     worst = 0.0
     for x, tau in zip(random_states(rng, 300), rng.uniform(-20, 20, (300, 2))):
-        fmu = robot.derivatives(0.0, x, tau)
+        if coulomb == 0 and not np.all(x[[1, 3]]):
+            continue  # sign mode at rest is stick-slip: tested in test_me_integration.py
+        fmu = robot.derivatives(0.0, x, tau, settle=coulomb == 0)
         ref = derivatives(x, tau, params, coulomb, params["m2"])
         worst = max(worst, np.linalg.norm(fmu - ref) / np.linalg.norm(ref))
         np.testing.assert_allclose(robot.get_real("ddq1", "ddq2"), fmu[[1, 3]], rtol=0, atol=0)
@@ -407,10 +415,15 @@ def test_energy_decays_with_friction(open_robot: OpenRobot, coulomb: int) -> Non
 # -- events ------------------------------------------------------------------------------------
 
 
-def test_event_indicators_are_the_joint_velocities(open_robot: OpenRobot) -> None:
+def test_sliding_joints_indicate_their_velocity_in_the_slip_direction(
+    open_robot: OpenRobot,
+) -> None:
     robot = open_robot(DEFAULTS, coulomb=0)
-    robot.derivatives(0.0, np.array([0.1, -0.25, 0.2, 0.75]))
-    np.testing.assert_array_equal(robot.indicators(), [-0.25, 0.75])
+    robot.derivatives(0.0, np.array([0.1, -0.25, 0.2, 0.75]), settle=True)
+    np.testing.assert_array_equal(robot.indicators(), [0.25, 0.75])  # slip * dq, both sliding
+    smooth = open_robot(DEFAULTS, coulomb=2)
+    smooth.derivatives(0.0, np.array([0.1, -0.25, 0.2, 0.75]))
+    np.testing.assert_array_equal(smooth.indicators(), [1.0, 1.0])  # no events in smooth modes
 
 
 def test_payload_time_event(open_robot: OpenRobot) -> None:

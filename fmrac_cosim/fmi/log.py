@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import itertools
+import weakref
 from collections import deque
 from ctypes import byref
 
-from fmpy import calloc, fmi2, fmi3, free
+from fmpy import calloc, fmi2, free
 
 _LABELS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 
@@ -15,6 +17,8 @@ class FmuLog:
 
     def __init__(self, size: int = 20) -> None:
         self.lines: deque[str] = deque(maxlen=size)
+        self.key = next(_KEYS)
+        _LOGS[self.key] = self
         self._fmi2_callbacks: fmi2.fmi2CallbackFunctions | None = None
         self._fmi3_callback: object = None
 
@@ -28,22 +32,14 @@ class FmuLog:
         return " | ".join(list(self.lines)[-n:])
 
     def fmi2_callbacks(self) -> fmi2.fmi2CallbackFunctions:
-        """A callbacks struct whose logger writes here (messages formatted by fmpy's proxy)."""
+        """A callbacks struct whose messages reach this log (formatted by fmpy's proxy)."""
         if self._fmi2_callbacks is None:
-
-            def logger(env, instance, status, category, message):  # noqa: ANN001
-                self.add(status, category, message)
-
             callbacks = fmi2.fmi2CallbackFunctions()
-            callbacks.logger = fmi2.fmi2CallbackLoggerTYPE(logger)
+            callbacks.logger = _FMI2_DISPATCH
             callbacks.allocateMemory = fmi2.fmi2CallbackAllocateMemoryTYPE(calloc)
             callbacks.freeMemory = fmi2.fmi2CallbackFreeMemoryTYPE(free)
-            try:
-                from fmpy.logging import addLoggerProxy
-
-                addLoggerProxy(byref(callbacks))
-            except Exception:  # noqa: BLE001 - without the proxy, messages stay unformatted
-                pass
+            callbacks.componentEnvironment = self.key
+            _add_proxy(callbacks)
             self._fmi2_callbacks = callbacks
         return self._fmi2_callbacks
 
@@ -57,4 +53,29 @@ class FmuLog:
         return log_message
 
 
-fmi3_log_type = fmi3.fmi3LogMessageCallback
+# fmpy's C proxy (it formats the variadic message) keeps ONE logger in a C global, set by every
+# addLoggerProxy call. So every struct gets the same module-level dispatcher, which lives as
+# long as the process and routes each message by componentEnvironment to its FmuLog.
+_KEYS = itertools.count(1)
+_LOGS: weakref.WeakValueDictionary[int, FmuLog] = weakref.WeakValueDictionary()
+
+
+def _dispatch(env, instance, status, category, message):  # noqa: ANN001
+    log = _LOGS.get(env) if env else None
+    if log is not None:
+        log.add(status, category, message)
+    else:  # an FMU instantiated by fmpy itself in this process: print as fmpy does
+        label = _LABELS[status] if 0 <= status < len(_LABELS) else str(status)
+        print(f"[{label}] {(message or b'').decode('utf-8', 'replace')}")
+
+
+_FMI2_DISPATCH = fmi2.fmi2CallbackLoggerTYPE(_dispatch)
+
+
+def _add_proxy(callbacks: fmi2.fmi2CallbackFunctions) -> None:
+    try:
+        from fmpy.logging import addLoggerProxy
+
+        addLoggerProxy(byref(callbacks))
+    except Exception:  # noqa: BLE001 - without the proxy, messages stay unformatted
+        pass

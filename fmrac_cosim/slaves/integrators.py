@@ -56,7 +56,7 @@ class Rk4:
         self._xs_c, self._xs = real_buffer(n)
         self._tmp = np.zeros(n)
         self._z_old = np.zeros(model.nz)
-        self._z_trial_c, _ = real_buffer(model.nz)
+        self._z_trial_c, self._z_trial = real_buffer(model.nz)
         self._x_old = np.zeros(n)
         self._at_x0 = False  # the FMU is at the start point of the next step already
         self.n_events = 0
@@ -141,12 +141,13 @@ class Rk4:
             mid = 0.5 * (left + right)
             m.x[:] = self._x_old
             self._step(t, mid - t)
-            m.set_point(mid, self._xs_c)
-            if crossed(self._z_old, m.indicators(self._z_trial_c)):
+            m.indicators_at(mid, self._xs_c, self._z_trial_c)
+            if crossed(self._z_old, self._z_trial):
                 right, x_right = mid, self._xs.copy()
             else:
                 left = mid
         self._xs[:] = x_right
+        m.x[:] = self._x_old
         m.set_point(right, self._xs_c)
         m.indicators()
         return right

@@ -74,6 +74,17 @@ class MeModel:
             if x_c is not self.x_c:
                 ctypes.memmove(self.x_c, x_c, 8 * self.nx)
 
+    def indicators_at(self, t: float, x_c: ctypes.Array, z_c: ctypes.Array) -> None:
+        """Event indicators at a trial point (t, x), leaving ``x``/``z`` untouched."""
+        status = self._set_time(self._c, t)
+        if status <= 1:
+            status = self._set_x(self._c, x_c, self.nx)
+            if status <= 1:
+                status = self._get_z(self._c, z_c, self.nz)
+        if status > 1:
+            self.instance.time = t
+            self.instance.check(status, "SetTime/SetContinuousStates/GetEventIndicators")
+
     def set_time(self, t: float) -> None:
         self.instance.time = t
         self.instance.check(self._set_time(self._c, t), "SetTime")

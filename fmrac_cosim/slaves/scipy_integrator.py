@@ -15,6 +15,7 @@ class ScipyIntegrator:
         self.m, self.solver = model, solver
         self._xc, self._x = real_buffer(model.nx)
         self._dxc, self._dx = real_buffer(model.nx)
+        self._zc, self._z = real_buffer(model.nz)
         self._events = [self._indicator(i) for i in range(model.nz)]
         self.n_events = 0
 
@@ -35,14 +36,15 @@ class ScipyIntegrator:
     def _indicator(self, i: int):  # noqa: ANN202
         def z(t: float, x: np.ndarray) -> float:
             self._x[:] = x
-            self.m.set_point(t, self._xc)
-            return float(self.m.indicators()[i])
+            self.m.indicators_at(t, self._xc, self._zc)
+            return float(self._z[i])
 
         z.terminal = True  # type: ignore[attr-defined]
         return z
 
     def advance(self, t0: float, t1: float) -> bool:
         m, t, skip = self.m, t0, set()
+        x_now = m.x.copy()
         while t < t1:
             te = m.next_time_event
             target = te if te is not None and t < te < t1 else t1
@@ -60,8 +62,8 @@ class ScipyIntegrator:
             if hit is not None and hit[1] - t <= self.solver.event_tolerance:
                 skip.add(hit[0])  # an indicator resting at zero: not a new crossing
                 continue
-            t, x = (hit[1], hit[2]) if hit is not None else (target, sol.y[:, -1])
-            self._x[:] = x
+            t, x_now = (hit[1], hit[2].copy()) if hit is not None else (target, sol.y[:, -1])
+            self._x[:] = x_now
             m.set_point(t, self._xc)
             m.indicators()
             step_event, terminate = m.completed_step()
@@ -71,6 +73,7 @@ class ScipyIntegrator:
                 self.n_events, skip = self.n_events + 1, set()
                 if m.event_iteration():
                     return True
+                x_now = m.x.copy()
         return False
 
 

@@ -14,7 +14,7 @@
 #define INSTANTIATION_TOKEN "{27b20716-85ba-4aa5-8399-1cadd2cf5cd0}"
 
 #define NX 4 /* q1, dq1, q2, dq2 */
-#define NZ 2 /* dq1, dq2 */
+#define NZ 2 /* per joint: slip * dq while sliding, kc - |stick torque| while stuck */
 
 /* vr_<name> with "der(x)" spelled der_x; values are explicit and contiguous. */
 typedef enum {
@@ -60,6 +60,8 @@ typedef struct {
     int coulomb;
     /* discrete state: the payload has been attached (m2 -> m2 + payload_mass) */
     bool payload_attached;
+    /* discrete state, sign mode only: per joint +1/-1 sliding in that direction, 0 stuck */
+    int slip[2];
 } ModelData;
 
 #endif /* CONFIG_H */

@@ -64,37 +64,129 @@ static double m2_effective(const ModelData *d)
     return d->payload_attached ? d->m2 + d->payload_mass : d->m2;
 }
 
-/* f(v) of the Coulomb term; sign(0) = 0. */
+/* f(v) of a smooth Coulomb term (sin, tanh) or none; sign mode is handled by the slip modes. */
 static double coulomb_shape(const ModelData *d, double v)
 {
     switch (d->coulomb) {
-    case COULOMB_SIGN: return (double)((v > 0.0) - (v < 0.0));
     case COULOMB_SIN: return sin(v);
     case COULOMB_TANH: return tanh(v / d->coulomb_eps);
     default: return 0.0;
     }
 }
 
-/* The physics: solve D(q) ddq = tau - C(q, dq) dq - G(q) - F_v(dq) - F_c(dq) for ddq. */
-static void accelerations(const ModelData *d, double *ddq1, double *ddq2)
+/* D(q) and the right-hand side r = tau - C dq - G - F_v (- F_c in the smooth modes). */
+typedef struct {
+    double d11, d12, d22, r[2];
+} Dynamics;
+
+static Dynamics dynamics(const ModelData *d)
 {
     const double m1 = d->m1, m2 = m2_effective(d), l = d->l, g = d->g;
     const double l2 = l * l, c2 = cos(d->q2), s2 = sin(d->q2);
-    const double d11 = (m1 / 3.0 + 4.0 * m2 / 3.0 + m2 * c2) * l2;
-    const double d12 = (m2 / 3.0 + m2 * c2 / 2.0) * l2;
-    const double d22 = m2 * l2 / 3.0;
     const double cdq1 = -m2 * l2 * s2 * (d->dq1 * d->dq2 + d->dq2 * d->dq2 / 2.0);
     const double cdq2 = m2 * l2 * s2 * d->dq1 * d->dq1 / 2.0;
     const double g12 = m2 * g * l * cos(d->q1 + d->q2) / 2.0;
     const double g1 = (m1 / 2.0 + m2) * g * l * cos(d->q1) + g12;
     const double f1 = d->kv1 * d->dq1 + d->kc1 * coulomb_shape(d, d->dq1);
     const double f2 = d->kv2 * d->dq2 + d->kc2 * coulomb_shape(d, d->dq2);
-    const double r1 = d->tau1 - cdq1 - g1 - f1;
-    const double r2 = d->tau2 - cdq2 - g12 - f2;
-    /* det = l^4 m2 (m1/9 + m2/3 - m2 cos^2(q2)/4) > 0 for l, m1, m2 > 0 */
-    const double det = d11 * d22 - d12 * d12;
-    *ddq1 = (d22 * r1 - d12 * r2) / det;
-    *ddq2 = (d11 * r2 - d12 * r1) / det;
+    Dynamics k = {
+        .d11 = (m1 / 3.0 + 4.0 * m2 / 3.0 + m2 * c2) * l2,
+        .d12 = (m2 / 3.0 + m2 * c2 / 2.0) * l2,
+        .d22 = m2 * l2 / 3.0,
+        .r = {d->tau1 - cdq1 - g1 - f1, d->tau2 - cdq2 - g12 - f2},
+    };
+    return k;
+}
+
+/* Solve D ddq = r - F_c for ddq with the joints' slip modes: a sliding joint feels
+ * kc * slip, a stuck joint has ddq = 0 and its friction torque is what holds it (stick[i]).
+ * In the smooth modes every joint slides and F_c is already in r. */
+static void solve(const ModelData *d, double ddq[2], double stick[2])
+{
+    const Dynamics k = dynamics(d);
+    const double kc[2] = {d->kc1, d->kc2};
+    const bool sign_mode = d->coulomb == COULOMB_SIGN;
+    const bool stuck[2] = {sign_mode && d->slip[0] == 0, sign_mode && d->slip[1] == 0};
+    double r[2] = {k.r[0], k.r[1]};
+    for (int i = 0; i < 2; i++) {
+        if (sign_mode && !stuck[i]) {
+            r[i] -= kc[i] * d->slip[i];
+        }
+    }
+    stick[0] = stick[1] = 0.0;
+    if (!stuck[0] && !stuck[1]) {
+        /* det = l^4 m2 (m1/9 + m2/3 - m2 cos^2(q2)/4) > 0 for l, m1, m2 > 0 */
+        const double det = k.d11 * k.d22 - k.d12 * k.d12;
+        ddq[0] = (k.d22 * r[0] - k.d12 * r[1]) / det;
+        ddq[1] = (k.d11 * r[1] - k.d12 * r[0]) / det;
+    } else if (stuck[0] && stuck[1]) {
+        ddq[0] = ddq[1] = 0.0;
+        stick[0] = r[0];
+        stick[1] = r[1];
+    } else if (stuck[0]) {
+        ddq[0] = 0.0;
+        ddq[1] = r[1] / k.d22;
+        stick[0] = r[0] - k.d12 * ddq[1];
+    } else {
+        ddq[1] = 0.0;
+        ddq[0] = r[0] / k.d11;
+        stick[1] = r[1] - k.d12 * ddq[0];
+    }
+}
+
+static void accelerations(const ModelData *d, double *ddq1, double *ddq2)
+{
+    double ddq[2], stick[2];
+    solve(d, ddq, stick);
+    *ddq1 = ddq[0];
+    *ddq2 = ddq[1];
+}
+
+static double *velocity(ModelData *d, int i)
+{
+    return i == 0 ? &d->dq1 : &d->dq2;
+}
+
+/* A velocity this small at an event is a located zero crossing or rest, not motion. */
+#define STICK_VELOCITY 1e-6
+
+static int sign_of(double v)
+{
+    return (v > 0.0) - (v < 0.0);
+}
+
+/* Sign mode, event mode: re-decide each joint's slip mode (Karnopp stick-slip). A joint that
+ * moves in its slip direction keeps sliding, one that clearly moves the other way (its states
+ * were set) slides that way; one at rest or just reversed is tested as stuck:
+ * it stays stuck while the friction torque that holds it is within kc, else it slides the way
+ * the net torque pushes it. Returns true if a velocity was reset to 0. */
+static bool update_slip(ModelData *d)
+{
+    const double kc[2] = {d->kc1, d->kc2};
+    bool changed = false;
+    for (int pass = 0; pass < 2; pass++) {
+        for (int i = 0; i < 2; i++) {
+            double *v = velocity(d, i);
+            if (d->slip[i] != 0 && *v * d->slip[i] > 0.0) {
+                continue;
+            }
+            if (fabs(*v) > STICK_VELOCITY) { /* clearly moving (states set from outside) */
+                d->slip[i] = sign_of(*v);
+                continue;
+            }
+            double ddq[2], stick[2];
+            d->slip[i] = 0;
+            solve(d, ddq, stick);
+            if (fabs(stick[i]) > kc[i]) {
+                d->slip[i] = sign_of(stick[i]);
+            }
+            if (*v * d->slip[i] <= 0.0 && *v != 0.0) {
+                *v = 0.0;
+                changed = true;
+            }
+        }
+    }
+    return changed;
 }
 
 /* Attach the payload once time has reached payload_time (a no-op without payload). */
@@ -119,6 +211,8 @@ const char *model_initialize(ModelInstance *m)
     if (!(d->coulomb_eps > 0.0)) {
         return "coulomb_eps must be positive";
     }
+    m->data.slip[0] = sign_of(d->dq1);
+    m->data.slip[1] = sign_of(d->dq2);
     update_payload(m);
     return NULL;
 }
@@ -223,17 +317,37 @@ void model_derivatives(const ModelInstance *m, double dx[])
     accelerations(&m->data, &dx[1], &dx[3]);
 }
 
-/* z = (dq1, dq2) in every Coulomb mode: in sign mode they locate the switching of F_c; in the
- * smooth modes an event at a velocity reversal changes nothing (documented in readme.md). */
+/* Sign mode: per joint slip * dq while sliding (a zero crossing ends the slide; at rest
+ * slip * ddq, so a slide the inputs contradict is seen at once) and kc - |holding torque|
+ * while stuck (a crossing breaks it loose). The smooth modes have no
+ * discontinuity, so their indicators stay at 1 and never fire. */
 void model_event_indicators(const ModelInstance *m, double z[])
 {
-    z[0] = m->data.dq1;
-    z[1] = m->data.dq2;
+    const ModelData *d = &m->data;
+    if (d->coulomb != COULOMB_SIGN) {
+        z[0] = z[1] = 1.0;
+        return;
+    }
+    double ddq[2], stick[2];
+    solve(d, ddq, stick);
+    const double kc[2] = {d->kc1, d->kc2};
+    const double v[2] = {d->dq1, d->dq2};
+    for (int i = 0; i < 2; i++) {
+        if (d->slip[i] == 0) {
+            z[i] = kc[i] - fabs(stick[i]);
+        } else {
+            /* at rest the slide is consistent only if it accelerates in its direction */
+            z[i] = d->slip[i] * (v[i] != 0.0 ? v[i] : ddq[i]);
+        }
+    }
 }
 
 void model_event_update(ModelInstance *m, EventUpdate *update)
 {
     update_payload(m);
+    if (m->data.coulomb == COULOMB_SIGN && update_slip(&m->data)) {
+        update->valuesOfContinuousStatesChanged = true;
+    }
     const ModelData *d = &m->data;
     update->nextEventTimeDefined = d->payload_mass != 0.0 && !d->payload_attached;
     update->nextEventTime = d->payload_time;
