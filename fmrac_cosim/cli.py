@@ -11,7 +11,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from .errors import FmracError
+from .errors import ConfigError, FmracError
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -94,6 +94,21 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_paper(args: argparse.Namespace) -> int:
+    from .paper.run import SETTINGS, run_paper
+
+    names = list(SETTINGS) if args.settings == ["all"] else args.settings
+    unknown = [n for n in names if n not in SETTINGS]
+    if unknown:
+        raise ConfigError(
+            "--settings",
+            "",
+            f"unknown setting {unknown[0]!r}; expected one of " + ", ".join(SETTINGS) + " or all",
+        )
+    run_paper(Path(args.output), names, workers=args.workers)
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="fmrac-cosim", description=__doc__.splitlines()[0])
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -124,6 +139,17 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--abs-tol", type=float, default=1e-6)
     p.add_argument("--rel-tol", type=float, default=1e-3)
     p.set_defaults(func=_cmd_compare)
+
+    p = sub.add_parser("paper", help="reproduce the paper's experiments: runs, figures, metrics")
+    p.add_argument("-o", "--output", default="results/paper", help="default: results/paper")
+    p.add_argument(
+        "--settings",
+        nargs="+",
+        default=["paper", "1khz"],
+        help="paper, 1khz, gains-B, friction-sin, friction-tanh, or all",
+    )
+    p.add_argument("--workers", type=int, default=2, help="runs in parallel (default 2)")
+    p.set_defaults(func=_cmd_paper)
 
     p = sub.add_parser("plot", help="plot a result CSV to PNG")
     p.add_argument("result")
