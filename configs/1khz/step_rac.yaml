@@ -1,0 +1,51 @@
+# Step references r1 = r2 = pi/2 (Fig. 5), RAC.
+# A 1 kHz controller: the RAC with its paper parameters (stable at 1 ms), see configs/README.md.
+name: step_rac
+start_time: 0.0
+stop_time: 40.0
+step_size: 1.0e-3
+output_interval: 1.0e-3
+algorithm: {type: gauss_seidel, order: [ctrl, robot, reference]}
+components:
+  robot:
+    fmu: ../../fmus/TwoLinkRobot.fmu
+    start_values: {coulomb: 0}
+    solver: {method: rk4, substeps: 1}
+  reference:
+    type: reference_model
+    parameters: {signal: step, substeps: 1}
+  ctrl:
+    type: rac
+    parameters: {}
+connections:
+  - {from: robot.q1, to: ctrl.q1}
+  - {from: robot.dq1, to: ctrl.dq1}
+  - {from: robot.q2, to: ctrl.q2}
+  - {from: robot.dq2, to: ctrl.dq2}
+  - {from: reference.qm1, to: ctrl.qm1}
+  - {from: reference.dqm1, to: ctrl.dqm1}
+  - {from: reference.qm2, to: ctrl.qm2}
+  - {from: reference.dqm2, to: ctrl.dqm2}
+  - {from: reference.ddqm1, to: ctrl.ddqm1}
+  - {from: reference.ddqm2, to: ctrl.ddqm2}
+  - {from: ctrl.tau1, to: robot.tau1}
+  - {from: ctrl.tau2, to: robot.tau2}
+output:
+  variables:
+    - robot.q1
+    - robot.dq1
+    - robot.q2
+    - robot.dq2
+    - robot.m2_effective
+    - reference.qm1
+    - reference.dqm1
+    - reference.qm2
+    - reference.dqm2
+    - reference.r1
+    - reference.r2
+    - ctrl.tau1
+    - ctrl.tau2
+    - ctrl.S1
+    - ctrl.S2
+    - ctrl.m1_hat
+    - ctrl.m2_hat

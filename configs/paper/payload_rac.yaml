@@ -1,0 +1,51 @@
+# Tracking with a 3 kg payload picked up at t = 50 s (Fig. 4), RAC.
+# The paper's gains (reading A) and delta = 0.1, at a control period where they are stable (5.0e-5 s); logged at 1 ms.
+name: payload_rac
+start_time: 0.0
+stop_time: 100.0
+step_size: 5.0e-5
+output_interval: 1.0e-3
+algorithm: {type: gauss_seidel, order: [ctrl, robot, reference]}
+components:
+  robot:
+    fmu: ../../fmus/TwoLinkRobot.fmu
+    start_values: {coulomb: 0, payload_mass: 3.0, payload_time: 50.0}
+    solver: {method: rk4, substeps: 1}
+  reference:
+    type: reference_model
+    parameters: {signal: tracking, substeps: 1}
+  ctrl:
+    type: rac
+    parameters: {}
+connections:
+  - {from: robot.q1, to: ctrl.q1}
+  - {from: robot.dq1, to: ctrl.dq1}
+  - {from: robot.q2, to: ctrl.q2}
+  - {from: robot.dq2, to: ctrl.dq2}
+  - {from: reference.qm1, to: ctrl.qm1}
+  - {from: reference.dqm1, to: ctrl.dqm1}
+  - {from: reference.qm2, to: ctrl.qm2}
+  - {from: reference.dqm2, to: ctrl.dqm2}
+  - {from: reference.ddqm1, to: ctrl.ddqm1}
+  - {from: reference.ddqm2, to: ctrl.ddqm2}
+  - {from: ctrl.tau1, to: robot.tau1}
+  - {from: ctrl.tau2, to: robot.tau2}
+output:
+  variables:
+    - robot.q1
+    - robot.dq1
+    - robot.q2
+    - robot.dq2
+    - robot.m2_effective
+    - reference.qm1
+    - reference.dqm1
+    - reference.qm2
+    - reference.dqm2
+    - reference.r1
+    - reference.r2
+    - ctrl.tau1
+    - ctrl.tau2
+    - ctrl.S1
+    - ctrl.S2
+    - ctrl.m1_hat
+    - ctrl.m2_hat

@@ -1,0 +1,277 @@
+"""The metrics table of the paper's experiments and a verdict on each of the paper's claims."""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+WINDOWS: dict[str, dict[str, tuple[float, float]]] = {
+    "tracking": {"transient 0-5 s": (0.0, 5.0), "steady 5-20 s": (5.0, 20.0)},
+    "payload": {
+        "before 40-50 s": (40.0, 50.0),
+        "after 50-60 s": (50.0, 60.0),
+        "late 60-100 s": (60.0, 100.0),
+    },
+    "step": {"transient 0-20 s": (0.0, 20.0), "steady 20-40 s": (20.0, 40.0)},
+}
+ERRORS = {
+    "e_q1": ("reference.qm1", "robot.q1"),
+    "e_q2": ("reference.qm2", "robot.q2"),
+    "e_dq1": ("reference.dqm1", "robot.dq1"),
+    "e_dq2": ("reference.dqm2", "robot.dq2"),
+}
+
+
+@dataclass(frozen=True)
+class MetricRow:
+    setting: str
+    experiment: str
+    controller: str
+    window: str
+    signal: str
+    rms: float
+    max_abs: float
+
+
+def window_rows(setting: str, experiment: str, controller: str, res: Any) -> list[MetricRow]:
+    """RMS and max |error| per link over the experiment's windows, and peak torques."""
+    t = np.asarray(res["time"])
+    rows = []
+    for window, (t0, t1) in WINDOWS[experiment].items():
+        mask = (t >= t0) & (t <= t1)
+        for name, (ref, plant) in ERRORS.items():
+            err = np.asarray(res[ref])[mask] - np.asarray(res[plant])[mask]
+            rms, peak = _rms_max(err)
+            rows.append(MetricRow(setting, experiment, controller, window, name, rms, peak))
+    for i in (1, 2):
+        tau = np.asarray(res[f"ctrl.tau{i}"])
+        rows.append(
+            MetricRow(
+                setting,
+                experiment,
+                controller,
+                "whole run",
+                f"tau{i}",
+                _rms_max(tau)[0],
+                _rms_max(tau)[1],
+            )
+        )
+    return rows
+
+
+def _rms_max(values: np.ndarray) -> tuple[float, float]:
+    if values.size == 0:
+        return float("nan"), float("nan")
+    return float(np.sqrt(np.mean(values**2))), float(np.max(np.abs(values)))
+
+
+def lookup(rows: list[MetricRow], **match: str) -> MetricRow | None:
+    for row in rows:
+        if all(getattr(row, k) == v for k, v in match.items()):
+            return row
+    return None
+
+
+@dataclass(frozen=True)
+class Verdict:
+    claim: str
+    holds: bool | None  # None: could not be judged (a run failed)
+    evidence: str
+
+
+def verdicts(rows: list[MetricRow], setting: str, status: Mapping[str, str]) -> list[Verdict]:
+    """Judge the paper's claims from one setting's metrics."""
+    return [
+        _tracking(rows, setting, status),
+        _efforts(rows, setting, status),
+        _payload(rows, setting, status),
+        _step(rows, setting, status),
+    ]
+
+
+def _ok(status: Mapping[str, str], *runs: str) -> str | None:
+    bad = [f"{r}: {status.get(r, 'missing')}" for r in runs if status.get(r) != "completed"]
+    return "; ".join(bad) if bad else None
+
+
+def _tracking(rows: list[MetricRow], s: str, status: Mapping[str, str]) -> Verdict:
+    claim = (
+        "FMRAC tracks the reference with no prior knowledge (steady RMS position error < 0.05 rad)"
+    )
+    if (why := _ok(status, "tracking_fmrac")) is not None:
+        return Verdict(claim, None, why)
+    e = [
+        lookup(
+            rows,
+            setting=s,
+            experiment="tracking",
+            controller="fmrac",
+            window="steady 5-20 s",
+            signal=f"e_q{i}",
+        )
+        for i in (1, 2)
+    ]
+    holds = all(r is not None and r.rms < 0.05 for r in e)
+    return Verdict(claim, holds, f"RMS e_q1 = {e[0].rms:.3g} rad, e_q2 = {e[1].rms:.3g} rad")
+
+
+def _efforts(rows: list[MetricRow], s: str, status: Mapping[str, str]) -> Verdict:
+    claim = "Both controllers develop practically similar torques (peaks within a factor of 2)"
+    if (why := _ok(status, "tracking_fmrac", "tracking_rac")) is not None:
+        return Verdict(claim, None, why)
+    ratios = []
+    for i in (1, 2):
+        f = lookup(rows, setting=s, experiment="tracking", controller="fmrac", signal=f"tau{i}")
+        r = lookup(rows, setting=s, experiment="tracking", controller="rac", signal=f"tau{i}")
+        ratios.append(f.max_abs / r.max_abs)
+    holds = all(0.5 <= q <= 2.0 for q in ratios)
+    return Verdict(
+        claim, holds, f"peak |tau| FMRAC/RAC: link 1 {ratios[0]:.2f}, link 2 {ratios[1]:.2f}"
+    )
+
+
+def _payload(rows: list[MetricRow], s: str, status: Mapping[str, str]) -> Verdict:
+    claim = (
+        "After the payload change FMRAC's errors stay small while the RAC's grow, "
+        "especially on link 2 (max |e_q| over 50-60 s)"
+    )
+    if (why := _ok(status, "payload_fmrac", "payload_rac")) is not None:
+        return Verdict(claim, None, why)
+    after = {
+        c: [
+            lookup(
+                rows,
+                setting=s,
+                experiment="payload",
+                controller=c,
+                window="after 50-60 s",
+                signal=f"e_q{i}",
+            ).max_abs
+            for i in (1, 2)
+        ]
+        for c in ("fmrac", "rac")
+    }
+    holds = (
+        all(after["rac"][i] > after["fmrac"][i] for i in (0, 1))
+        and after["rac"][1] > after["rac"][0]
+    )
+    return Verdict(
+        claim,
+        holds,
+        "max |e_q1|, |e_q2| after 50 s: FMRAC "
+        f"{after['fmrac'][0]:.3g}, {after['fmrac'][1]:.3g} rad; RAC "
+        f"{after['rac'][0]:.3g}, {after['rac'][1]:.3g} rad",
+    )
+
+
+def _step(rows: list[MetricRow], s: str, status: Mapping[str, str]) -> Verdict:
+    claim = "FMRAC has the better steady-state step error (RMS e_q over 20-40 s, both links)"
+    if (why := _ok(status, "step_fmrac", "step_rac")) is not None:
+        return Verdict(claim, None, why)
+    e = {
+        c: [
+            lookup(
+                rows,
+                setting=s,
+                experiment="step",
+                controller=c,
+                window="steady 20-40 s",
+                signal=f"e_q{i}",
+            ).rms
+            for i in (1, 2)
+        ]
+        for c in ("fmrac", "rac")
+    }
+    holds = all(e["fmrac"][i] < e["rac"][i] for i in (0, 1))
+    return Verdict(
+        claim,
+        holds,
+        f"RMS e_q1, e_q2: FMRAC {e['fmrac'][0]:.3g}, {e['fmrac'][1]:.3g} rad;"
+        f" RAC {e['rac'][0]:.3g}, {e['rac'][1]:.3g} rad",
+    )
+
+
+def write_tables(
+    rows: list[MetricRow],
+    judged: Mapping[str, list[Verdict]],
+    runs: Mapping[str, Mapping[str, Any]],
+    outdir: Path,
+) -> tuple[Path, Path]:
+    """``metrics.csv`` (every row) and ``metrics.md`` (runs, verdicts, the main errors)."""
+    csv_path, md_path = outdir / "metrics.csv", outdir / "metrics.md"
+    with open(csv_path, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(
+            ["setting", "experiment", "controller", "window", "signal", "rms", "max_abs"]
+        )
+        for r in rows:
+            writer.writerow(
+                [
+                    r.setting,
+                    r.experiment,
+                    r.controller,
+                    r.window,
+                    r.signal,
+                    repr(r.rms),
+                    repr(r.max_abs),
+                ]
+            )
+    md_path.write_text(_markdown(rows, judged, runs), encoding="utf-8")
+    return csv_path, md_path
+
+
+def _markdown(
+    rows: list[MetricRow],
+    judged: Mapping[str, list[Verdict]],
+    runs: Mapping[str, Mapping[str, Any]],
+) -> str:
+    out = ["# Reproduction of Golea et al., Section V", ""]
+    for setting, verdict_list in judged.items():
+        out += [
+            f"## Setting `{setting}`",
+            "",
+            "| run | status | control period | wall time |",
+            "|---|---|---|---|",
+        ]
+        for name, info in runs[setting].items():
+            out.append(
+                f"| {name} | {info['status']} | {info['step_size']:g} s | {info['wall']:.1f} s |"
+            )
+        out += ["", "| claim | holds | evidence |", "|---|---|---|"]
+        for v in verdict_list:
+            mark = {True: "yes", False: "**no**", None: "not judged"}[v.holds]
+            out.append(f"| {v.claim} | {mark} | {v.evidence} |")
+        out += [
+            "",
+            "| experiment | controller | window | RMS e_q1 | max e_q1 | RMS e_q2 | max e_q2 |"
+            " RMS e_dq1 | RMS e_dq2 |",
+            "|---|---|---|---|---|---|---|---|---|",
+        ]
+        out += _error_lines([r for r in rows if r.setting == setting])
+        out.append("")
+    return "\n".join(out) + "\n"
+
+
+def _error_lines(rows: list[MetricRow]) -> list[str]:
+    keys = sorted(
+        {(r.experiment, r.controller, r.window) for r in rows if r.signal == "e_q1"},
+        key=lambda k: (k[0], k[1], list(WINDOWS[k[0]]).index(k[2])),
+    )
+    lines = []
+    for exp, ctrl, window in keys:
+        get = {
+            r.signal: r
+            for r in rows
+            if (r.experiment, r.controller, r.window) == (exp, ctrl, window)
+        }
+        lines.append(
+            f"| {exp} | {ctrl} | {window} | {get['e_q1'].rms:.3g} | {get['e_q1'].max_abs:.3g} | "
+            f"{get['e_q2'].rms:.3g} | {get['e_q2'].max_abs:.3g} | {get['e_dq1'].rms:.3g} | "
+            f"{get['e_dq2'].rms:.3g} |"
+        )
+    return lines

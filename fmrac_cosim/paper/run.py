@@ -1,0 +1,161 @@
+"""``fmrac-cosim paper``: run the Section V experiments under each setting, then report.
+
+A setting is a folder of configs (``configs/paper``, ``configs/1khz``) plus overrides for the
+FMRAC or the RAC runs (friction law, gain reading). Runs go to ``OUTDIR/<setting>/``; figures,
+``metrics.csv`` and ``metrics.md`` to ``OUTDIR``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..config.loader import load_config
+from ..runner import run_config
+from . import figures
+from .report import MetricRow, verdicts, window_rows, write_tables
+
+CONFIG_ROOT = Path(__file__).resolve().parents[2] / "configs"
+EXPERIMENTS = ("tracking", "payload", "step")
+CONTROLLERS = ("fmrac", "rac")
+
+
+@dataclass(frozen=True)
+class Setting:
+    name: str
+    folder: str
+    description: str
+    fmrac_overrides: tuple[str, ...] = ()
+    rac_overrides: tuple[str, ...] = ()
+
+    def overrides(self, controller: str) -> tuple[str, ...]:
+        return self.fmrac_overrides if controller == "fmrac" else self.rac_overrides
+
+
+SETTINGS: dict[str, Setting] = {
+    s.name: s
+    for s in (
+        Setting("paper", "paper", "gains A, sign friction, the stable paper period, delta 0.1"),
+        Setting("1khz", "1khz", "gains A at 1 kHz with the wider boundary layer"),
+        Setting("gains-B", "paper", "as 'paper' with gain reading B", ("ctrl.gains=B",)),
+        Setting(
+            "friction-sin",
+            "paper",
+            "as 'paper' with Coulomb k_c sin(dq) as printed",
+            ("robot.coulomb=1",),
+            ("robot.coulomb=1",),
+        ),
+        Setting(
+            "friction-tanh",
+            "paper",
+            "as 'paper' with Coulomb k_c tanh(dq/0.01)",
+            ("robot.coulomb=2",),
+            ("robot.coulomb=2",),
+        ),
+    )
+}
+DEFAULT_SETTINGS = ("paper", "1khz")
+
+
+def _run_one(config_path: str, overrides: tuple[str, ...], outdir: str) -> dict[str, Any]:
+    """Worker: run one config; return what the report needs (picklable)."""
+    config = load_config(config_path, overrides)
+    report = run_config(config, Path(outdir), progress=False)
+    o, res = report.outcome, report.result
+    return {
+        "name": config.name,
+        "status": o.status,
+        "message": o.message,
+        "wall": o.wall_time,
+        "step_size": config.step_size,
+        "time": res.time,
+        "outputs": res.outputs,
+    }
+
+
+class _Result(dict):
+    """Column access like a RunResult for the figure and report code."""
+
+    def __getitem__(self, key: str) -> Any:
+        return super().__getitem__("time") if key == "time" else super().__getitem__("outputs")[key]
+
+
+def run_setting_jobs(settings: Sequence[Setting], outdir: Path, workers: int) -> dict[str, dict]:
+    """Run every (setting, experiment, controller) config, ``workers`` at a time."""
+    jobs = {}
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        for s in settings:
+            for exp in EXPERIMENTS:
+                for ctrl in CONTROLLERS:
+                    path = CONFIG_ROOT / s.folder / f"{exp}_{ctrl}.yaml"
+                    future = pool.submit(
+                        _run_one, str(path), s.overrides(ctrl), str(outdir / s.name)
+                    )
+                    jobs[future] = (s.name, f"{exp}_{ctrl}")
+        done: dict[str, dict] = {s.name: {} for s in settings}
+        for future in as_completed(jobs):
+            setting, run = jobs[future]
+            out = _Result(future.result())
+            done[setting][run] = out
+            print(
+                f"  {setting:>14s} {run:<15s} {out['status']:<10s} {out['wall']:7.1f} s"
+                + (f"  ({out['message']})" if out["message"] else ""),
+                flush=True,
+            )
+    return done
+
+
+def run_paper(
+    outdir: Path, setting_names: Sequence[str] = DEFAULT_SETTINGS, workers: int = 2
+) -> Path:
+    """Run, plot and tabulate; returns the path of ``metrics.md``."""
+    started = time.perf_counter()
+    settings = [SETTINGS[n] for n in setting_names]
+    results = run_setting_jobs(settings, outdir, workers)
+    rows: list[MetricRow] = []
+    judged, run_info = {}, {}
+    for s in settings:
+        res = results[s.name]
+        for run, r in res.items():
+            if len(r["time"]):
+                exp, ctrl = run.split("_")
+                rows += window_rows(s.name, exp, ctrl, r)
+        _figures(s, res, outdir)
+        status = {run: r["status"] for run, r in res.items()}
+        judged[s.name] = verdicts(rows, s.name, status)
+        run_info[s.name] = {run: res[run] for run in sorted(res)}
+    _, md = write_tables(rows, judged, run_info, outdir)
+    print(f"paper: {len(settings)} settings in {time.perf_counter() - started:.0f} s -> {md}")
+    return md
+
+
+def _figures(s: Setting, res: dict[str, Any], outdir: Path) -> None:
+    base = outdir / "figures" / s.name
+    ok = {run: r for run, r in res.items() if len(r["time"]) > 1}
+    if "tracking_fmrac" in ok:
+        figures.response(
+            ok["tracking_fmrac"],
+            f"FMRAC tracking ({s.name}; cf. Fig. 2)",
+            base / "fig2_tracking_fmrac.png",
+        )
+    if "tracking_rac" in ok:
+        figures.response(
+            ok["tracking_rac"],
+            f"RAC tracking ({s.name}; cf. Fig. 3)",
+            base / "fig3_tracking_rac.png",
+        )
+    pay = {c.upper(): ok[f"payload_{c}"] for c in CONTROLLERS if f"payload_{c}" in ok}
+    if pay:
+        figures.errors_compared(
+            pay,
+            f"Tracking errors, payload at t = 50 s ({s.name}; cf. Fig. 4)",
+            base / "fig4_payload_errors.png",
+            window=(40.0, 70.0),
+        )
+    step = {c.upper(): ok[f"step_{c}"] for c in CONTROLLERS if f"step_{c}" in ok}
+    if step:
+        figures.step_errors(step, base / "fig5_step_errors.png")
