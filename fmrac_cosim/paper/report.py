@@ -239,9 +239,7 @@ def _markdown(
             "|---|---|---|---|",
         ]
         for name, info in runs[setting].items():
-            out.append(
-                f"| {name} | {info['status']} | {info['step_size']:g} s | {info['wall']:.1f} s |"
-            )
+            out.append(f"| {name} | {info.status} | {info.step_size:g} s | {info.wall:.1f} s |")
         out += ["", "| claim | holds | evidence |", "|---|---|---|"]
         for v in verdict_list:
             mark = {True: "yes", False: "**no**", None: "not judged"}[v.holds]

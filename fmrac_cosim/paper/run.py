@@ -12,9 +12,9 @@ from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from ..config.loader import load_config
+from ..observers import RunResult
 from ..runner import run_config
 from . import figures
 from .report import MetricRow, verdicts, window_rows, write_tables
@@ -61,27 +61,24 @@ SETTINGS: dict[str, Setting] = {
 DEFAULT_SETTINGS = ("paper", "1khz")
 
 
-def _run_one(config_path: str, overrides: tuple[str, ...], outdir: str) -> dict[str, Any]:
-    """Worker: run one config; return what the report needs (picklable)."""
+@dataclass(frozen=True)
+class PaperRun:
+    """One finished experiment run: how it ended and its in-memory result."""
+
+    name: str
+    status: str
+    message: str
+    wall: float
+    step_size: float
+    result: RunResult
+
+
+def _run_one(config_path: str, overrides: tuple[str, ...], outdir: str) -> PaperRun:
+    """Worker: run one config (its CSV and metadata go to ``outdir``)."""
     config = load_config(config_path, overrides)
     report = run_config(config, Path(outdir), progress=False)
-    o, res = report.outcome, report.result
-    return {
-        "name": config.name,
-        "status": o.status,
-        "message": o.message,
-        "wall": o.wall_time,
-        "step_size": config.step_size,
-        "time": res.time,
-        "outputs": res.outputs,
-    }
-
-
-class _Result(dict):
-    """Column access like a RunResult for the figure and report code."""
-
-    def __getitem__(self, key: str) -> Any:
-        return super().__getitem__("time") if key == "time" else super().__getitem__("outputs")[key]
+    o = report.outcome
+    return PaperRun(config.name, o.status, o.message, o.wall_time, config.step_size, report.result)
 
 
 def run_setting_jobs(settings: Sequence[Setting], outdir: Path, workers: int) -> dict[str, dict]:
@@ -96,15 +93,13 @@ def run_setting_jobs(settings: Sequence[Setting], outdir: Path, workers: int) ->
                         _run_one, str(path), s.overrides(ctrl), str(outdir / s.name)
                     )
                     jobs[future] = (s.name, f"{exp}_{ctrl}")
-        done: dict[str, dict] = {s.name: {} for s in settings}
+        done: dict[str, dict[str, PaperRun]] = {s.name: {} for s in settings}
         for future in as_completed(jobs):
             setting, run = jobs[future]
-            out = _Result(future.result())
-            done[setting][run] = out
+            out = done[setting][run] = future.result()
+            note = f"  ({out.message})" if out.message else ""
             print(
-                f"  {setting:>14s} {run:<15s} {out['status']:<10s} {out['wall']:7.1f} s"
-                + (f"  ({out['message']})" if out["message"] else ""),
-                flush=True,
+                f"  {setting:>14s} {run:<15s} {out.status:<10s} {out.wall:7.1f} s{note}", flush=True
             )
     return done
 
@@ -121,11 +116,11 @@ def run_paper(
     for s in settings:
         res = results[s.name]
         for run, r in res.items():
-            if len(r["time"]):
+            if len(r.result.time):
                 exp, ctrl = run.split("_")
-                rows += window_rows(s.name, exp, ctrl, r)
+                rows += window_rows(s.name, exp, ctrl, r.result)
         _figures(s, res, outdir)
-        status = {run: r["status"] for run, r in res.items()}
+        status = {run: r.status for run, r in res.items()}
         judged[s.name] = verdicts(rows, s.name, status)
         run_info[s.name] = {run: res[run] for run in sorted(res)}
     _, md = write_tables(rows, judged, run_info, outdir)
@@ -133,9 +128,9 @@ def run_paper(
     return md
 
 
-def _figures(s: Setting, res: dict[str, Any], outdir: Path) -> None:
+def _figures(s: Setting, res: dict[str, PaperRun], outdir: Path) -> None:
     base = outdir / "figures" / s.name
-    ok = {run: r for run, r in res.items() if len(r["time"]) > 1}
+    ok = {run: r.result for run, r in res.items() if len(r.result.time) > 1}
     if "tracking_fmrac" in ok:
         figures.response(
             ok["tracking_fmrac"],
