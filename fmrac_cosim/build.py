@@ -20,8 +20,10 @@ import sys
 import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import IO
 
 import fmpy
 from fmpy.build import build_platform_binary
@@ -200,17 +202,41 @@ def _compile(unzip_dir: Path, build_dir: Path, model: str) -> None:
     options = {"CMAKE_C_FLAGS:STRING": "/WX" if os.name == "nt" else "-Werror"}
     if sys.platform.startswith("linux"):  # fmpy's CMakeLists does not link libm
         options["CMAKE_SHARED_LINKER_FLAGS:STRING"] = "-Wl,--no-as-needed -lm"
+    with tempfile.TemporaryFile("w+") as log:
+        try:
+            with _output_to(log):
+                build_platform_binary(
+                    unzip_dir.resolve(),
+                    build_dir=build_dir,
+                    all_warnings=True,
+                    cmake_options=options,
+                )
+        except FileNotFoundError as exc:
+            raise BuildError(f"building {model}: CMake was not found ({exc})") from exc
+        except subprocess.CalledProcessError as exc:
+            log.seek(0)
+            errors = [ln.strip() for ln in log if "error" in ln.lower()][:3]
+            raise BuildError(
+                f"building {model} failed ({Path(str(exc.cmd[0])).name} exited with "
+                f"{exc.returncode}): {' | '.join(errors) or 'see the CMake output'}"
+            ) from exc
+
+
+@contextmanager
+def _output_to(log: IO[str]) -> Iterator[None]:
+    """Send this process's stdout and stderr (CMake's and the compiler's too) to ``log``."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
     try:
-        build_platform_binary(
-            unzip_dir.resolve(), build_dir=build_dir, all_warnings=True, cmake_options=options
-        )
-    except FileNotFoundError as exc:
-        raise BuildError(f"building {model}: CMake was not found ({exc})") from exc
-    except subprocess.CalledProcessError as exc:
-        raise BuildError(
-            f"building {model} failed ({' '.join(map(str, exc.cmd))} exited with "
-            f"{exc.returncode}); the compiler output is above"
-        ) from exc
+        os.dup2(log.fileno(), 1)
+        os.dup2(log.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in saved:
+            os.close(fd)
 
 
 def _binary_path(unzip_dir: Path, identifier: str, fmi_version: int) -> Path:
@@ -238,3 +264,19 @@ def _pack(unzip_dir: Path, fmu: Path) -> Path:
         Path(tmp_name).unlink(missing_ok=True)
         raise
     return fmu
+
+
+def refresh_bundled(path: Path) -> None:
+    """If ``path`` names one of the bundled FMUs in ``fmus/``, build it when missing or stale.
+
+    Configs refer to ``fmus/TwoLinkRobot.fmu`` by path; this makes a fresh checkout (or an
+    edited C source) just work for ``run``, ``validate`` and ``paper``.
+    """
+    path = Path(path).resolve()
+    if path.parent != FMUS_DIR.resolve():
+        return
+    for model in list_models():
+        for version in (2, 3):
+            if path.name == fmu_name(model, version):
+                ensure_fmu(model, version)
+                return

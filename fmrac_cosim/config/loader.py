@@ -56,6 +56,20 @@ def load_config(path: str | Path, overrides: Sequence[str] = ()) -> RunConfig:
     return _build(document, Path(os.path.abspath(path)), overrides, str(path))
 
 
+def read_document(path: str | Path) -> dict[str, Any]:
+    """The YAML document at ``path`` as written (no defaults filled in), for tools such as
+    sweeps that build many configs from it with ``config_from_dict(document, path, ...)``."""
+    try:
+        document = _read_document(Path(path))
+    except _Invalid as error:
+        raise config_error(path, error.key, error.problem) from None
+    if not isinstance(document, dict):
+        kind = f"{type(document).__name__} {_show(document)}"
+        problem = f"expected a mapping (stop_time, step_size, components, ...), got {kind}"
+        raise config_error(path, "", problem)
+    return document
+
+
 def config_from_dict(
     document: dict[str, Any], source: Path | None = None, overrides: Sequence[str] = ()
 ) -> RunConfig:
@@ -314,6 +328,7 @@ def _component(name: str, spec: dict[str, Any], folder: Path) -> ComponentConfig
 def _fmu_path(text: str, folder: Path, key: str) -> Path:
     """The absolute path of an existing FMU, relative to the config file's folder."""
     path = Path(os.path.abspath(folder / os.path.expanduser(text)))
+    _refresh_bundled_fmu(path, key)
     try:
         exists = path.exists()
     except (OSError, ValueError):
@@ -321,6 +336,17 @@ def _fmu_path(text: str, folder: Path, key: str) -> Path:
     if not exists:
         _fail(key, f"file not found: {path}")
     return path
+
+
+def _refresh_bundled_fmu(path: Path, key: str) -> None:
+    """Build a bundled FMU (fmus/TwoLinkRobot.fmu, ...) that is missing or stale."""
+    from ..build import refresh_bundled
+    from ..errors import FmracError
+
+    try:
+        refresh_bundled(path)
+    except (FmracError, OSError) as exc:
+        _fail(key, f"cannot build the bundled FMU {path.name}: {exc}")
 
 
 def _solver(spec: dict[str, Any], key: str) -> SolverConfig:
