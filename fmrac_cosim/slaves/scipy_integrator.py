@@ -52,17 +52,22 @@ class ScipyIntegrator:
             sol = solve_ivp(
                 self._rhs,
                 (t, target),
-                m.x.copy(),
+                x_now,
                 method="DOP853",
                 rtol=self.solver.rtol,
                 atol=self.solver.atol,
                 events=[self._events[i] for i in active] or None,
+                dense_output=bool(active),
             )
             hit = _first_event(sol, active)
             if hit is not None and hit[1] - t <= self.solver.event_tolerance:
                 skip.add(hit[0])  # an indicator resting at zero: not a new crossing
                 continue
-            t, x_now = (hit[1], hit[2].copy()) if hit is not None else (target, sol.y[:, -1])
+            if hit is not None:  # just past the root, so the FMU sees the indicator crossed
+                t = min(hit[1] + self.solver.event_tolerance * max(1.0, abs(hit[1])), target)
+                x_now = sol.sol(t)
+            else:
+                t, x_now = target, sol.y[:, -1]
             self._x[:] = x_now
             m.set_point(t, self._xc)
             m.indicators()
