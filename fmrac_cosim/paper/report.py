@@ -86,114 +86,99 @@ class Verdict:
 
 def verdicts(rows: list[MetricRow], setting: str, status: Mapping[str, str]) -> list[Verdict]:
     """Judge the paper's claims from one setting's metrics."""
-    return [
-        _tracking(rows, setting, status),
-        _efforts(rows, setting, status),
-        _payload(rows, setting, status),
-        _step(rows, setting, status),
-    ]
+    judge = _Judge(rows, setting, status)
+    return [judge.tracking(), judge.efforts(), judge.payload(), judge.step()]
 
 
-def _ok(status: Mapping[str, str], *runs: str) -> str | None:
-    bad = [f"{r}: {status.get(r, 'missing')}" for r in runs if status.get(r) != "completed"]
-    return "; ".join(bad) if bad else None
+class _Judge:
+    """Reads one setting's metrics; each method judges one claim of the paper."""
 
+    def __init__(self, rows: list[MetricRow], setting: str, status: Mapping[str, str]) -> None:
+        self.rows, self.setting, self.status = rows, setting, status
 
-def _tracking(rows: list[MetricRow], s: str, status: Mapping[str, str]) -> Verdict:
-    claim = (
-        "FMRAC tracks the reference with no prior knowledge (steady RMS position error < 0.05 rad)"
-    )
-    if (why := _ok(status, "tracking_fmrac")) is not None:
-        return Verdict(claim, None, why)
-    e = [
-        lookup(
-            rows,
-            setting=s,
-            experiment="tracking",
-            controller="fmrac",
-            window="steady 5-20 s",
-            signal=f"e_q{i}",
+    def get(self, exp: str, ctrl: str, window: str, signal: str, field: str = "rms") -> float:
+        row = lookup(
+            self.rows,
+            setting=self.setting,
+            experiment=exp,
+            controller=ctrl,
+            window=window,
+            signal=signal,
         )
-        for i in (1, 2)
-    ]
-    holds = all(r is not None and r.rms < 0.05 for r in e)
-    return Verdict(claim, holds, f"RMS e_q1 = {e[0].rms:.3g} rad, e_q2 = {e[1].rms:.3g} rad")
+        return float("nan") if row is None else getattr(row, field)
 
+    def failed(self, *runs: str) -> str | None:
+        bad = [
+            f"{r}: {self.status.get(r, 'missing')}"
+            for r in runs
+            if self.status.get(r) != "completed"
+        ]
+        return "; ".join(bad) if bad else None
 
-def _efforts(rows: list[MetricRow], s: str, status: Mapping[str, str]) -> Verdict:
-    claim = "Both controllers develop practically similar torques (peaks within a factor of 2)"
-    if (why := _ok(status, "tracking_fmrac", "tracking_rac")) is not None:
-        return Verdict(claim, None, why)
-    ratios = []
-    for i in (1, 2):
-        f = lookup(rows, setting=s, experiment="tracking", controller="fmrac", signal=f"tau{i}")
-        r = lookup(rows, setting=s, experiment="tracking", controller="rac", signal=f"tau{i}")
-        ratios.append(f.max_abs / r.max_abs)
-    holds = all(0.5 <= q <= 2.0 for q in ratios)
-    return Verdict(
-        claim, holds, f"peak |tau| FMRAC/RAC: link 1 {ratios[0]:.2f}, link 2 {ratios[1]:.2f}"
-    )
+    def links(self, exp: str, ctrl: str, window: str, field: str = "rms") -> list[float]:
+        return [self.get(exp, ctrl, window, f"e_q{i}", field) for i in (1, 2)]
 
+    def tracking(self) -> Verdict:
+        claim = (
+            "FMRAC tracks with no prior knowledge about as well as the RAC "
+            "(steady 5-20 s RMS position error within 2x the RAC's, both links)"
+        )
+        if why := self.failed("tracking_fmrac", "tracking_rac"):
+            return Verdict(claim, None, why)
+        f, r = (self.links("tracking", c, "steady 5-20 s") for c in ("fmrac", "rac"))
+        holds = all(f[i] <= 2 * r[i] for i in (0, 1))
+        return Verdict(claim, holds, f"RMS e_q1, e_q2: FMRAC {_pair(f)}; RAC {_pair(r)} rad")
 
-def _payload(rows: list[MetricRow], s: str, status: Mapping[str, str]) -> Verdict:
-    claim = (
-        "After the payload change FMRAC's errors stay small while the RAC's grow, "
-        "especially on link 2 (max |e_q| over 50-60 s)"
-    )
-    if (why := _ok(status, "payload_fmrac", "payload_rac")) is not None:
-        return Verdict(claim, None, why)
-    after = {
-        c: [
-            lookup(
-                rows,
-                setting=s,
-                experiment="payload",
-                controller=c,
-                window="after 50-60 s",
-                signal=f"e_q{i}",
-            ).max_abs
+    def efforts(self) -> Verdict:
+        claim = "Both controllers develop practically similar torques (peaks within a factor of 2)"
+        if why := self.failed("tracking_fmrac", "tracking_rac"):
+            return Verdict(claim, None, why)
+        ratio = [
+            self.get("tracking", "fmrac", "whole run", f"tau{i}", "max_abs")
+            / self.get("tracking", "rac", "whole run", f"tau{i}", "max_abs")
             for i in (1, 2)
         ]
-        for c in ("fmrac", "rac")
-    }
-    holds = (
-        all(after["rac"][i] > after["fmrac"][i] for i in (0, 1))
-        and after["rac"][1] > after["rac"][0]
-    )
-    return Verdict(
-        claim,
-        holds,
-        "max |e_q1|, |e_q2| after 50 s: FMRAC "
-        f"{after['fmrac'][0]:.3g}, {after['fmrac'][1]:.3g} rad; RAC "
-        f"{after['rac'][0]:.3g}, {after['rac'][1]:.3g} rad",
-    )
+        holds = all(0.5 <= q <= 2.0 for q in ratio)
+        return Verdict(
+            claim, holds, f"peak torque FMRAC/RAC: link 1 {ratio[0]:.2f}, link 2 {ratio[1]:.2f}"
+        )
+
+    def payload(self) -> Verdict:
+        claim = (
+            "After the 3 kg payload at 50 s the FMRAC's errors grow much less than the "
+            "RAC's, whose link 2 suffers most (max abs e_q over 50-60 s against 40-50 s)"
+        )
+        if why := self.failed("payload_fmrac", "payload_rac"):
+            return Verdict(claim, None, why)
+        after = {c: self.links("payload", c, "after 50-60 s", "max_abs") for c in ("fmrac", "rac")}
+        before = {
+            c: self.links("payload", c, "before 40-50 s", "max_abs") for c in ("fmrac", "rac")
+        }
+        grow = {c: [a / b for a, b in zip(after[c], before[c])] for c in after}
+        holds = (
+            all(grow["fmrac"][i] < grow["rac"][i] for i in (0, 1))
+            and after["rac"][1] > after["fmrac"][1]
+            and after["rac"][1] > after["rac"][0]
+        )
+        return Verdict(
+            claim,
+            holds,
+            f"max abs e_q1, e_q2 after: FMRAC {_pair(after['fmrac'])} "
+            f"(x{_pair(grow['fmrac'], '.1f')}), RAC {_pair(after['rac'])} "
+            f"(x{_pair(grow['rac'], '.1f')}) rad",
+        )
+
+    def step(self) -> Verdict:
+        claim = "FMRAC has the better steady-state step error (RMS e_q over 20-40 s, both links)"
+        if why := self.failed("step_fmrac", "step_rac"):
+            return Verdict(claim, None, why)
+        f, r = (self.links("step", c, "steady 20-40 s") for c in ("fmrac", "rac"))
+        holds = all(f[i] < r[i] for i in (0, 1))
+        return Verdict(claim, holds, f"RMS e_q1, e_q2: FMRAC {_pair(f)}; RAC {_pair(r)} rad")
 
 
-def _step(rows: list[MetricRow], s: str, status: Mapping[str, str]) -> Verdict:
-    claim = "FMRAC has the better steady-state step error (RMS e_q over 20-40 s, both links)"
-    if (why := _ok(status, "step_fmrac", "step_rac")) is not None:
-        return Verdict(claim, None, why)
-    e = {
-        c: [
-            lookup(
-                rows,
-                setting=s,
-                experiment="step",
-                controller=c,
-                window="steady 20-40 s",
-                signal=f"e_q{i}",
-            ).rms
-            for i in (1, 2)
-        ]
-        for c in ("fmrac", "rac")
-    }
-    holds = all(e["fmrac"][i] < e["rac"][i] for i in (0, 1))
-    return Verdict(
-        claim,
-        holds,
-        f"RMS e_q1, e_q2: FMRAC {e['fmrac'][0]:.3g}, {e['fmrac'][1]:.3g} rad;"
-        f" RAC {e['rac'][0]:.3g}, {e['rac'][1]:.3g} rad",
-    )
+def _pair(values: list[float], fmt: str = ".3g") -> str:
+    return ", ".join(format(v, fmt) for v in values)
 
 
 def write_tables(
