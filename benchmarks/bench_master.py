@@ -30,6 +30,7 @@ from fmrac_cosim.runner import run_config
 from fmrac_cosim.slaves.python_slave import PythonSlave
 
 KP, KD, Q_REF = 100.0, 20.0, 0.5
+COULOMB = 2  # tanh: smooth, so both loops integrate the same ODE with no events
 
 
 class BenchPD(PythonSlave):
@@ -47,7 +48,10 @@ def master_config(stop: float, h: float) -> RunConfig:
     components = {
         "ctrl": ComponentConfig("ctrl", type="__main__:BenchPD"),
         "robot": ComponentConfig(
-            "robot", fmu=ensure_fmu(), solver=SolverConfig(method="rk4", substeps=1)
+            "robot",
+            fmu=ensure_fmu(),
+            start_values={"coulomb": COULOMB},
+            solver=SolverConfig(method="rk4", substeps=1),
         ),
     }
     links = [
@@ -94,6 +98,7 @@ def time_fmpy_loop(stop: float, h: float, outdir: Path) -> tuple[float, np.ndarr
     )
     t0 = time.perf_counter()
     fmu.instantiate()
+    fmu.setInteger([vr["coulomb"]], [COULOMB])
     fmu.setupExperiment(startTime=0.0, stopTime=stop)
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()

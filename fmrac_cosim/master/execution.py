@@ -157,7 +157,8 @@ class Execution:
     def _check(self, t: float) -> None:
         bound = self.bound
         for values in self.system.values:
-            if len(values) and not (np.abs(values).max() <= bound):
+            # plain floats: cheaper than numpy for a few values; NaN fails every comparison
+            if not all(-bound <= v <= bound for v in values.tolist()):
                 raise DivergenceError(f"diverged at t = {t:.9g} s: {self._offender(bound)}", time=t)
 
     def _offender(self, bound: float) -> str:

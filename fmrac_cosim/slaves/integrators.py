@@ -41,7 +41,7 @@ def make_integrator(model: MeModel, solver: SolverConfig) -> Integrator:
 
 def crossed(z_old: np.ndarray, z_new: np.ndarray) -> bool:
     """True if any indicator changed sign (the FMI convention: z > 0 vs z <= 0)."""
-    return bool(np.any((z_old > 0) != (z_new > 0)))
+    return any((a > 0.0) != (b > 0.0) for a, b in zip(z_old.tolist(), z_new.tolist()))
 
 
 class Rk4:
