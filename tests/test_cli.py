@@ -105,3 +105,37 @@ def test_debug_shows_the_traceback(tmp_path):
     cfg = write(tmp_path, CONFIG.replace("step_size", "step_sise"))
     with pytest.raises(Exception, match="step_sise"):
         main(["--debug", "validate", str(cfg)])
+
+
+def test_a_run_killed_mid_way_keeps_every_row_it_wrote(tmp_path):
+    """SIGKILL (no cleanup at all): the rows flushed so far are complete and readable."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    cfg = write(
+        tmp_path,
+        CONFIG.replace("stop_time: 1.0", "stop_time: 1000.0").replace(
+            "output_interval: 0.1", "output_interval: 0.01"
+        ),
+    )
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).parent))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "fmrac_cosim", "run", str(cfg), "-o", str(tmp_path)], env=env
+    )
+    csv = tmp_path / "demo.csv"
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and (not csv.exists() or csv.stat().st_size < 2000):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=10)
+    lines = csv.read_text().splitlines()
+    complete = [ln for ln in lines[1:] if ln.count(",") == 2]
+    assert len(complete) >= 20 and len(complete) == len(lines) - 1  # rows are written whole
+    data = read_csv(str(csv))
+    assert data["time"][-1] > 0.1 and np.all(np.diff(data["time"]) > 0)
+    meta = yaml.safe_load((tmp_path / "demo.meta.yaml").read_text())
+    assert meta["status"] == "running"  # killed from outside: the sidecar says it never finished
