@@ -71,6 +71,13 @@ def _cmd_build(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_compile(args: argparse.Namespace) -> int:
+    from .build import compile_fmu
+
+    print(compile_fmu(Path(args.fmu), Path(args.output) if args.output else None))
+    return 0
+
+
 def _cmd_compare(args: argparse.Namespace) -> int:
     from .analysis.compare import compare_traces, load_trace
 
@@ -125,13 +132,18 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", metavar="KEY=VALUE")
     p.set_defaults(func=_cmd_validate)
 
-    p = sub.add_parser("info", help="show an FMU's variables")
+    p = sub.add_parser("info", help="show an FMU's interfaces, platforms, sources, variables")
     p.add_argument("fmu")
     p.set_defaults(func=_cmd_info)
 
     p = sub.add_parser("build", help="build the bundled plant FMUs into fmus/")
     p.add_argument("--fmi-version", choices=["2", "3", "all"], default="all")
     p.set_defaults(func=_cmd_build)
+
+    p = sub.add_parser("compile", help="compile an FMU's sources for this platform")
+    p.add_argument("fmu")
+    p.add_argument("-o", "--output", help="write this FMU (default: update FMU in place)")
+    p.set_defaults(func=_cmd_compile)
 
     p = sub.add_parser("compare", help="compare a result CSV with a reference CSV")
     p.add_argument("result")
@@ -156,6 +168,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", help="PNG path (default: next to the CSV)")
     p.add_argument("--signals", nargs="*", help="columns to plot (default: all)")
     p.set_defaults(func=_cmd_plot)
+
+    from .sweep.cli import add_sweep_parser
+
+    add_sweep_parser(sub)
     return parser
 
 
