@@ -1,8 +1,10 @@
-"""Build the C plant models into FMI Model Exchange FMUs (FMI 2.0 and 3.0).
+"""Build the C plant models into FMI 2.0 and 3.0 FMUs (Model Exchange and/or Co-Simulation).
 
 A model is a directory (``plant_models/TwoLinkRobot``, ``tests/models/BouncingBall``...) with
 ``config.h``, ``model.c``, ``buildDescription.xml`` and ``FMI2/`` and/or ``FMI3/``
 ``modelDescription.xml``; the FMI glue shared by all models is ``plant_models/common``. The
+interfaces are the XML's ``<ModelExchange>``/``<CoSimulation>`` elements, which must match
+config.h's ``HAS_MODEL_EXCHANGE`` (default 1) and ``HAS_CO_SIMULATION`` (default 0). The
 models are read from the repository checkout, found relative to this package, and are not
 installed as package data: building FMUs needs a checkout (and CMake and a C compiler).
 
@@ -140,11 +142,18 @@ def build_all(
 # -- steps of build_fmu ------------------------------------------------------------------------
 
 
+_INTERFACES = ("ModelExchange", "CoSimulation")
+
+
 def _model_identifier(xml: Path) -> str:
-    interface = ET.parse(xml).getroot().find("ModelExchange")
-    if interface is None or not interface.get("modelIdentifier"):
-        raise BuildError(f"{xml}: no <ModelExchange modelIdentifier=...>")
-    return interface.get("modelIdentifier", "")
+    """The one modelIdentifier of the XML's interface elements."""
+    root = ET.parse(xml).getroot()
+    found = {e.get("modelIdentifier") for tag in _INTERFACES for e in root.iterfind(tag)}
+    if len(found) != 1 or not next(iter(found)):
+        raise BuildError(
+            f"{xml}: expected <ModelExchange> and/or <CoSimulation> with one modelIdentifier"
+        )
+    return str(next(iter(found)))
 
 
 def _stage(model_dir: Path, fmi_version: int, identifier: str, unzip_dir: Path) -> None:
@@ -187,19 +196,41 @@ def _write_build_description(
 
 def _check_fmi2_source_files(xml: Path, listed: list[str]) -> None:
     """FMI 2 importers may read <SourceFiles> instead: it must list the same files."""
-    files = [
-        f.get("name") for f in ET.parse(xml).getroot().iterfind("ModelExchange/SourceFiles/File")
-    ]
-    if sorted(files) != sorted(listed):
-        raise BuildError(
-            f"{xml}: <SourceFiles> lists {sorted(files)}, buildDescription.xml {sorted(listed)}"
-        )
+    root = ET.parse(xml).getroot()
+    for tag in (t for t in _INTERFACES if root.find(t) is not None):
+        files = [f.get("name") for f in root.iterfind(f"{tag}/SourceFiles/File")]
+        if sorted(files) != sorted(listed):
+            raise BuildError(
+                f"{xml}: <{tag}><SourceFiles> lists {sorted(files)}, "
+                f"buildDescription.xml {sorted(listed)}"
+            )
 
 
-def _compile(unzip_dir: Path, build_dir: Path, model: str) -> None:
-    """Compile sources/ into binaries/<platform>/ with fmpy's CMake project, warnings as errors."""
+def compile_fmu(fmu: Path, out: Path | None = None) -> Path:
+    """Compile the sources an FMU ships for this platform; write ``out`` (default: in place).
+
+    For FMUs of other tools: fmpy's CMake project builds ``sources/`` (as listed by
+    ``buildDescription.xml`` or the FMI 2 ``<SourceFiles>``) without warnings as errors.
+    """
+    from .fmi.archive import open_fmu
+
+    archive = open_fmu(Path(fmu))
+    try:
+        if not (archive.unzip_dir / "sources").is_dir():
+            raise BuildError(f"{fmu}: the FMU ships no sources to compile")
+        with tempfile.TemporaryDirectory(prefix="fmrac-compile-") as tmp:
+            _compile(archive.unzip_dir, Path(tmp) / "build", Path(fmu).stem, werror=False)
+        target = Path(out) if out is not None else Path(fmu)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        return _pack(archive.unzip_dir, target)
+    finally:
+        archive.close()
+
+
+def _compile(unzip_dir: Path, build_dir: Path, model: str, werror: bool = True) -> None:
+    """Compile sources/ into binaries/<platform>/ with fmpy's CMake project (-Werror: ours)."""
     build_dir.mkdir()
-    options = {"CMAKE_C_FLAGS:STRING": "/WX" if os.name == "nt" else "-Werror"}
+    options = {"CMAKE_C_FLAGS:STRING": "/WX" if os.name == "nt" else "-Werror"} if werror else {}
     if sys.platform.startswith("linux"):  # fmpy's CMakeLists does not link libm
         options["CMAKE_SHARED_LINKER_FLAGS:STRING"] = "-Wl,--no-as-needed -lm"
     with tempfile.TemporaryFile("w+") as log:

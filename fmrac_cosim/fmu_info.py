@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import zipfile
 from pathlib import Path
 
 from fmpy import read_model_description
@@ -12,10 +13,10 @@ COLUMNS = ("name", "causality", "variability", "type", "unit", "start")
 
 def format_fmu_info(path: Path) -> str:
     """Model name, FMI version, interfaces and GUID, then one row per variable."""
-    md = read_model_description(str(path))
+    md = read_model_description(str(path), validate=False)  # show vendor FMUs as they are
     rows = [COLUMNS] + [_row(v) for v in md.modelVariables]
     widths = [max(len(row[i]) for row in rows) for i in range(len(COLUMNS))]
-    lines = [_header(md), ""]
+    lines = [_header(md), _files(path), ""]
     for i, row in enumerate(rows):
         lines.append("  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip())
         if i == 0:
@@ -39,6 +40,19 @@ def _header(md: ModelDescription) -> str:
         f"{token} {md.guid}  (variables: {len(md.modelVariables)}, continuous states: "
         f"{md.numberOfContinuousStates}, event indicators: {md.numberOfEventIndicators})"
     )
+
+
+def _files(path: Path) -> str:
+    """The platforms the FMU has binaries for, and whether it ships sources."""
+    with zipfile.ZipFile(path) as zf:
+        names = zf.namelist()
+    platforms = sorted({n.split("/")[1] for n in names if n.startswith("binaries/") and
+                        n.count("/") >= 2 and n.split("/")[1]})  # fmt: skip
+    sources = [n for n in names if n.startswith("sources/") and not n.endswith("/")]
+    text = f"platforms: {', '.join(platforms) or 'none'}  sources: "
+    if not sources:
+        return text + "none"
+    return text + f"{len(sources)} files (`fmrac-cosim compile {path}` builds them)"
 
 
 def _row(v: ModelVariable) -> tuple[str, ...]:

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .config.model import ComponentConfig, RunConfig, VariableRef
-from .errors import ConfigError, FmracError, FmuError
+from .errors import ConfigError, FmracError
 from .master.algorithm import make_algorithm
 from .master.execution import Action, Execution, TimeGrid
 from .master.system import System, _did_you_mean
@@ -22,6 +22,7 @@ from .observers import (
     RunResult,
 )
 from .slaves.base import Slave
+from .slaves.fmu_factory import create_fmu_slave
 from .slaves.registry import resolve_slave_class
 
 
@@ -29,7 +30,7 @@ def create_slave(component: ComponentConfig, source: Path | None) -> Slave:
     """The slave a component config describes (FMU or Python), parameters applied."""
     key = f"components.{component.name}"
     if component.fmu is not None:
-        return _create_fmu_slave(component)
+        return create_fmu_slave(component, source)
     try:
         cls = resolve_slave_class(component.type or "")
     except LookupError as exc:
@@ -53,32 +54,12 @@ def create_slave(component: ComponentConfig, source: Path | None) -> Slave:
     return slave
 
 
-def _create_fmu_slave(component: ComponentConfig) -> Slave:
-    from .fmi.archive import read_description
-    from .slaves.fmu_cs import CoSimulationSlave
-    from .slaves.fmu_me import ModelExchangeSlave
-
-    assert component.fmu is not None
-    md = read_description(component.fmu)
-    interface = component.interface
-    if interface == "auto":
-        interface = "model_exchange" if md.modelExchange is not None else "co_simulation"
-    if interface == "model_exchange":
-        if md.modelExchange is None:
-            raise FmuError(f"{component.fmu}: the FMU has no Model Exchange interface")
-        return ModelExchangeSlave(
-            component.name, component.fmu, component.start_values, component.solver
-        )
-    return CoSimulationSlave(component.name, component.fmu, component.start_values)
-
-
 def build_system(config: RunConfig) -> System:
     """Create every slave and resolve connections and recorded variables."""
     slaves: dict[str, Slave] = {}
     try:
         for name, component in config.components.items():
             slaves[name] = create_slave(component, config.source)
-            _check_start_values(slaves[name], component, config.source)
         system = System(slaves, source=config.source)
         connections = [(c.source, c.target) for c in config.connections]
         recorded = list(config.output_variables or default_outputs(slaves))
@@ -90,26 +71,13 @@ def build_system(config: RunConfig) -> System:
         raise
 
 
-def _check_start_values(slave: Slave, component: ComponentConfig, source: Path | None) -> None:
-    if component.fmu is None:
-        return
-    names = [v.name for v in slave.variables]
-    for name in component.start_values:
-        if name not in names:
-            raise ConfigError(
-                source,
-                f"components.{component.name}.start_values.{name}",
-                f"the FMU has no variable {name!r}{_did_you_mean(name, names)}",
-            )
-
-
 def default_outputs(slaves: dict[str, Slave]) -> list[VariableRef]:
-    """Every Real output of every component, in component order."""
+    """Every output of every component but Strings, in component order (as fmpy records)."""
     return [
         VariableRef(name, v.name)
         for name, slave in slaves.items()
         for v in slave.variables
-        if v.causality == "output" and v.type == "Real"
+        if v.causality == "output" and v.type != "String"
     ]
 
 

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import os
+import re
 import shutil
+import xml.etree.ElementTree as ET
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
@@ -15,7 +17,14 @@ from fmpy.build import build_platform_binary
 from fmpy.validation import validate_fmu
 
 from fmrac_cosim import build
-from fmrac_cosim.build import BuildError, build_fmu, ensure_fmu, fmu_name, source_files
+from fmrac_cosim.build import (
+    MODELS_DIR,
+    BuildError,
+    build_fmu,
+    ensure_fmu,
+    fmu_name,
+    source_files,
+)
 from fmrac_cosim.fmu_info import COLUMNS, format_fmu_info
 
 pytestmark = pytest.mark.integration
@@ -129,14 +138,16 @@ def test_build_all_builds_every_model_and_version(
 
 
 def info_rows(info: str) -> dict[str, list[str]]:
-    return {line.split()[0]: line.split() for line in info.splitlines()[4:]}
+    return {line.split()[0]: line.split() for line in info.splitlines()[5:]}
 
 
 def test_format_fmu_info(robot_fmu2: Path, robot_fmu3: Path) -> None:
     info2, info3 = format_fmu_info(robot_fmu2), format_fmu_info(robot_fmu3)
     assert info2.splitlines()[0].startswith("TwoLinkRobot  FMI 2.0  ME  GUID {27b20716-")
     assert info3.splitlines()[0].startswith("TwoLinkRobot  FMI 3.0  ME  instantiationToken {")
-    assert tuple(info2.splitlines()[2].split()) == COLUMNS
+    assert info2.splitlines()[1].startswith("platforms: linux64  sources: ")
+    assert info3.splitlines()[1].startswith("platforms: x86_64-linux  sources: ")
+    assert tuple(info2.splitlines()[3].split()) == COLUMNS
     rows2, rows3 = info_rows(info2), info_rows(info3)
     assert len(rows2) == len(rows3) == 26
     assert rows2["g"] == ["g", "parameter", "fixed", "Real", "m/s2", "9.41"]
@@ -152,7 +163,13 @@ def test_format_fmu_info(robot_fmu2: Path, robot_fmu3: Path) -> None:
 def test_bouncing_ball(test_model_fmu: Callable[..., Path], version: int) -> None:
     fmu = test_model_fmu("BouncingBall", version)
     assert validate_fmu(str(fmu)) == []
-    r = simulate_fmu(str(fmu), stop_time=3.0, record_events=True, relative_tolerance=1e-10)
+    r = simulate_fmu(
+        str(fmu),
+        stop_time=3.0,
+        record_events=True,
+        relative_tolerance=1e-10,
+        fmi_type="ModelExchange",
+    )
     g, e, h0 = 9.81, 0.7, 1.0
     bounces = r["time"][np.flatnonzero(np.diff(r["time"]) == 0)]
     v0 = np.sqrt(2 * g * h0)  # speed at the first impact
@@ -170,7 +187,9 @@ def test_bouncing_ball(test_model_fmu: Callable[..., Path], version: int) -> Non
 def test_time_events(test_model_fmu: Callable[..., Path], version: int) -> None:
     fmu = test_model_fmu("TimeEvents", version)
     assert validate_fmu(str(fmu)) == []
-    r = simulate_fmu(str(fmu), stop_time=1.0, record_events=True, output_interval=0.05)
+    r = simulate_fmu(
+        str(fmu), stop_time=1.0, record_events=True, output_interval=0.05, fmi_type="ModelExchange"
+    )
     events = r["time"][np.flatnonzero(np.diff(r["k"]) != 0) + 1]
     np.testing.assert_allclose(events, [0.3, 0.6, 0.9], rtol=0, atol=1e-12)  # fmpy's grid
     np.testing.assert_array_equal(np.unique(r["k"]), [0, 1, 2, 3])
@@ -179,3 +198,25 @@ def test_time_events(test_model_fmu: Callable[..., Path], version: int) -> None:
     exact = period * n * (n - 1) / 2 + n * (t - n * period)  # continuous at the events
     np.testing.assert_allclose(r["x"], exact, atol=1e-9)
     assert r["x"][-1] == pytest.approx(1.2, abs=1e-9)
+
+
+@pytest.mark.parametrize(
+    "model_dir",
+    [MODELS_DIR / "TwoLinkRobot"] + sorted(p for p in TEST_MODELS_DIR.iterdir() if p.is_dir()),
+    ids=lambda p: p.name,
+)
+def test_interfaces_match_config_h(model_dir: Path) -> None:
+    """config.h's HAS_MODEL_EXCHANGE/HAS_CO_SIMULATION agree with the XML's elements."""
+    text = (model_dir / "config.h").read_text()
+
+    def flag(name: str, default: int) -> bool:
+        match = re.search(rf"#define {name} (\d)", text)
+        return bool(int(match.group(1))) if match else bool(default)
+
+    expected = {"ModelExchange": flag("HAS_MODEL_EXCHANGE", 1),
+                "CoSimulation": flag("HAS_CO_SIMULATION", 0)}  # fmt: skip
+    xmls = sorted(model_dir.glob("FMI[23]/modelDescription.xml"))
+    assert xmls
+    for xml in xmls:
+        root = ET.parse(xml).getroot()
+        assert {tag: root.find(tag) is not None for tag in expected} == expected

@@ -139,6 +139,8 @@ def mutations(draw: st.DrawFn) -> dict[str, Any]:
             parent[path[-1]]
         except (KeyError, IndexError, TypeError):
             continue  # an earlier mutation removed or replaced this path
+        if not isinstance(parent, (dict, list)):
+            continue  # replaced by a string, which indexes but cannot be mutated
         action = draw(st.sampled_from(["delete", "replace", "insert"]))
         if action == "delete":
             del parent[path[-1]]

@@ -471,7 +471,7 @@ def xml_value_references(xml: Path) -> dict[str, int]:
 
 @pytest.mark.parametrize(
     "model_dir",
-    [MODELS_DIR / "TwoLinkRobot", TEST_MODELS_DIR / "BouncingBall", TEST_MODELS_DIR / "TimeEvents"],
+    [MODELS_DIR / "TwoLinkRobot"] + sorted(p for p in TEST_MODELS_DIR.iterdir() if p.is_dir()),
     ids=lambda p: p.name,
 )
 def test_value_references_match_config_h(model_dir: Path) -> None:
@@ -483,10 +483,13 @@ def test_value_references_match_config_h(model_dir: Path) -> None:
     identifier = re.search(r'#define MODEL_IDENTIFIER "([^"]+)"', config).group(1)
     for version in (2, 3):
         xml = model_dir / f"FMI{version}" / "modelDescription.xml"
+        if not xml.is_file():  # Vector: FMI 3 only (arrays)
+            continue
         assert xml_value_references(xml) == header, xml
         root = ET.parse(xml).getroot()
         assert root.get("guid" if version == 2 else "instantiationToken") == token
-        assert root.find("ModelExchange").get("modelIdentifier") == identifier
+        interfaces = [e for tag in ("ModelExchange", "CoSimulation") for e in root.iter(tag)]
+        assert interfaces and {e.get("modelIdentifier") for e in interfaces} == {identifier}
     table = re.findall(r'\[vr_(\w+)\]\s*=\s*\{"([^"]+)"', (model_dir / "model.c").read_text())
     assert {name: header[name] for _, name in table} == header  # model.c names every variable
     assert all(re.sub(r"^der_(\w+)$", r"der(\1)", c) == name for c, name in table)

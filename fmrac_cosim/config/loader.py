@@ -27,6 +27,7 @@ from .model import (
     RunConfig,
     ScenarioEvent,
     SolverConfig,
+    VariableMap,
     VariableRef,
 )
 from .overrides import StrictLoader, apply_overrides, config_error, did_you_mean
@@ -44,7 +45,7 @@ _TYPE_NAMES = {
     "array": "a list",
     "object": "a mapping",
 }
-_FMU_ONLY = ("start_values", "solver", "interface")
+_FMU_ONLY = ("start_values", "solver", "interface", "map")
 
 
 def load_config(path: str | Path, overrides: Sequence[str] = ()) -> RunConfig:
@@ -322,7 +323,27 @@ def _component(name: str, spec: dict[str, Any], folder: Path) -> ComponentConfig
         start_values=spec.get("start_values", {}),
         solver=_solver(spec.get("solver", {}), f"{key}.solver"),
         interface=interface,
+        solver_given="solver" in spec,
+        map=_map(spec.get("map", {}), f"{key}.map"),
     )
+
+
+def _map(spec: dict[str, Any], key: str) -> dict[str, VariableMap]:
+    """``ours: fmu_name`` or ``ours: {name, scale, offset, unit}``, each FMU name once."""
+    mapping: dict[str, VariableMap] = {}
+    for ours, item in spec.items():
+        entry = VariableMap(item) if isinstance(item, str) else _mapping(item, f"{key}.{ours}")
+        for other, known in mapping.items():
+            if known.name == entry.name:
+                _fail(f"{key}.{ours}", f"{entry.name!r} is already mapped to {other!r}")
+        mapping[ours] = entry
+    return mapping
+
+
+def _mapping(item: dict[str, Any], key: str) -> VariableMap:
+    scale = _finite(item.get("scale", 1.0), f"{key}.scale")
+    offset = _finite(item.get("offset", 0.0), f"{key}.offset")
+    return VariableMap(item["name"], scale, offset, item.get("unit"))
 
 
 def _fmu_path(text: str, folder: Path, key: str) -> Path:

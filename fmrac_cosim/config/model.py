@@ -37,6 +37,25 @@ class SolverConfig:
 
 
 @dataclass(frozen=True)
+class VariableMap:
+    """Our name for an FMU variable, with an SSP-style linear transformation.
+
+    ``ours = scale * fmu + offset`` (outputs); ``fmu = (ours - offset) / scale`` (inputs,
+    start values, events). ``unit`` is the unit of our side, checked across connections.
+    """
+
+    name: str
+    scale: float = 1.0
+    offset: float = 0.0
+    unit: str | None = None
+
+    @property
+    def linear(self) -> bool:
+        """Whether values are transformed (scale != 1 or offset != 0)."""
+        return self.scale != 1.0 or self.offset != 0.0
+
+
+@dataclass(frozen=True)
 class ComponentConfig:
     """One participant: an FMU (``fmu``) or a Python slave (``type``)."""
 
@@ -47,6 +66,8 @@ class ComponentConfig:
     start_values: dict[str, Any] = field(default_factory=dict)
     solver: SolverConfig = field(default_factory=SolverConfig)
     interface: Literal["auto", "model_exchange", "co_simulation"] = "auto"
+    solver_given: bool = False  # whether the config asks for our integrator (``solver:``)
+    map: dict[str, VariableMap] = field(default_factory=dict)  # our name -> FMU variable
 
 
 @dataclass(frozen=True)

@@ -14,11 +14,11 @@ from contextlib import contextmanager, suppress
 from typing import Any, Literal
 
 import numpy as np
-from fmpy import fmi2, fmi3
 from fmpy.fmi1 import FMICallException
 
 from ..errors import FmuError, SimulationError
 from .archive import FmuArchive
+from .loading import load_library
 from .log import FmuLog
 
 Kind = Literal["model_exchange", "co_simulation"]
@@ -49,25 +49,7 @@ class FmuInstance:
         interface = md.modelExchange if self.kind == "model_exchange" else md.coSimulation
         if interface is None:
             raise FmuError(f"{self.archive.path}: the FMU has no {self.kind} interface")
-        classes = {
-            (2, "model_exchange"): fmi2.FMU2Model,
-            (2, "co_simulation"): fmi2.FMU2Slave,
-            (3, "model_exchange"): fmi3.FMU3Model,
-            (3, "co_simulation"): fmi3.FMU3Slave,
-        }
-        cls = classes.get((self.fmi_version, self.kind))
-        if cls is None:
-            raise FmuError(f"{self.archive.path}: FMI {md.fmiVersion} is not supported")
-        token = md.guid if self.fmi_version == 2 else md.instantiationToken
-        try:
-            return cls(
-                guid=token,
-                unzipDirectory=str(self.archive.unzip_dir),
-                modelIdentifier=interface.modelIdentifier,
-                instanceName=self.name,
-            )
-        except Exception as exc:  # fmpy raises bare Exceptions for missing libraries/functions
-            raise FmuError(f"{self.archive.path}: cannot load the FMU's binary ({exc})") from exc
+        return load_library(self.archive.path, self.archive.unzip_dir, md, self.kind, self.name)
 
     def instantiate(self) -> None:
         with self._guard("instantiate"):
@@ -147,6 +129,10 @@ class FmuInstance:
     # -- hot calls ------------------------------------------------------------------------------
     def raw(self, function: str) -> Callable[..., int]:
         """The library's own ctypes function ``fmi2...``/``fmi3...`` (argtypes set by fmpy)."""
+        if function in self._fmu.missing_functions:
+            raise FmuError(
+                f"{self.archive.path}: the FMU's binary lacks {function}, which this run needs"
+            )
         return getattr(self._fmu.dll, function)
 
     @property
@@ -165,7 +151,7 @@ class FmuInstance:
             yield
         except FMICallException as exc:
             raise self._error(exc.function, exc.status) from exc
-        except FmuCallError:
+        except (FmuCallError, FmuError):
             raise
         except Exception as exc:  # fmpy raises bare Exceptions (e.g. instantiate returned NULL)
             raise self._error(function, None, str(exc)) from exc

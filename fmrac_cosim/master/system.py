@@ -10,7 +10,7 @@ import numpy as np
 
 from ..config.model import VariableRef
 from ..errors import ConfigError
-from ..slaves.base import Slave
+from ..slaves.base import Slave, Variable
 
 
 @dataclass
@@ -59,6 +59,8 @@ class System:
         """Resolve every connection and recorded variable to handles (raises ConfigError)."""
         self.connections = list(connections)
         self.recorded = list(recorded)
+        for n, (src, dst) in enumerate(connections):
+            self._check_compatible(src, dst, f"connections[{n}]")
         needed: list[list[str]] = [[] for _ in self.names]
         for ref in [src for src, _ in connections] + list(recorded):
             names = needed[self.index(ref.component, "output.variables")]
@@ -69,6 +71,26 @@ class System:
             self._bind(src, dst, f"connections[{n}]")
         for port in self.ports:
             port.bindings = _group_bindings(port)
+
+    def _check_compatible(self, src: VariableRef, dst: VariableRef, key: str) -> None:
+        """Same type class at both ends; units equal where both ends declare one."""
+        a, b = self._variable(src, key), self._variable(dst, key)
+        if a is None or b is None:
+            return  # reported with its reason when the handles are resolved
+        if a.type != b.type:
+            problem = f"type mismatch: {src} is {a.type}, {dst} is {b.type}"
+            raise ConfigError(self.source, key, problem)
+        if a.unit and b.unit and a.unit != b.unit:
+            raise ConfigError(
+                self.source,
+                key,
+                f"unit mismatch: {src} is in {a.unit!r}, {dst} in {b.unit!r}; map one end "
+                "with scale/offset (and unit) to convert",
+            )
+
+    def _variable(self, ref: VariableRef, key: str) -> Variable | None:
+        slave = self.slaves[self.names[self.index(ref.component, key)]]
+        return next((v for v in slave.variables if v.name == ref.variable), None)
 
     def _ports(self, i: int, names: list[str]) -> SlavePorts:
         slave = self.slaves[self.names[i]]
@@ -147,16 +169,25 @@ def _why_not(slave: Slave, name: str, role: str) -> str:
     by_name = {v.name: v for v in slave.variables}
     if name in by_name:
         v = by_name[name]
-        if v.type != "Real":
+        if v.type not in ("Real", "Integer", "Boolean"):
             return (
                 f"{v.type} variable {name!r} of {slave.name!r} cannot be connected"
-                " (only Real signals are exchanged)"
+                " (numbers and Booleans are exchanged; set it in start_values or events)"
             )
         return f"{name!r} of {slave.name!r} has causality {v.causality!r}, expected {role!r}"
     candidates = [v.name for v in slave.variables]
+    elements = [c for c in candidates if c.startswith(name + "[")]
+    if elements:
+        return (
+            f"{name!r} of {slave.name!r} is an array; connect or record its elements "
+            f"{elements[0]!r} .. {elements[-1]!r}"
+        )
     return f"{slave.name!r} has no variable {name!r}{_did_you_mean(name, candidates)}"
 
 
 def _did_you_mean(name: str, candidates: Sequence[str]) -> str:
     close = difflib.get_close_matches(name, list(candidates), n=1)
     return f"; did you mean {close[0]!r}?" if close else ""
+
+
+did_you_mean = _did_you_mean

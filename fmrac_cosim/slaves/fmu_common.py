@@ -10,16 +10,21 @@ import numpy as np
 
 from ..fmi.archive import FmuArchive, open_fmu
 from ..fmi.instance import FmuInstance, Kind, real_buffer, vr_buffer
+from ..fmi.typed import TypedAccess, exchangeable
 from .base import Slave, Variable
+from .fmu_arrays import array_elements
 
 _REAL_TYPES = ("Real", "Float64", "Float32")
+_FAST_TYPE = {2: "Real", 3: "Float64"}
 
 
 class FmuSlave(Slave):
     """Base of the FMU slaves: owns the archive and the instance, maps names to handles.
 
-    A handle is the variable's index in the model description's variable list; only
-    Real/Float64 variables can be exchanged through handles (other types via set_parameter).
+    A handle is the variable's index in the model description's variable list. Every type but
+    String can be exchanged through handles: a handle set of Real/Float64 variables only takes
+    the fast raw-ctypes path, any other mix a ``TypedAccess`` (converted to and from float64).
+    Strings are set through ``set_parameter`` (start values, events) only.
     """
 
     kind: Kind = "model_exchange"
@@ -34,7 +39,8 @@ class FmuSlave(Slave):
         except BaseException:
             self.archive.close()
             raise
-        self._md_vars = list(self.archive.model_description.modelVariables)
+        variables = list(self.archive.model_description.modelVariables)
+        self._md_vars = variables + array_elements(variables)  # arrays: then their elements
         self._index = {v.name: i for i, v in enumerate(self._md_vars)}
         self._pending: dict[str, Any] = dict(start_values or {})
         self._buffers: dict[bytes, tuple[Any, Any, np.ndarray, int]] = {}
@@ -44,7 +50,7 @@ class FmuSlave(Slave):
     # -- names ----------------------------------------------------------------------------------
     @property
     def variables(self) -> Sequence[Variable]:
-        return [_to_variable(v) for v in self._md_vars]
+        return [_to_variable(v) for v in self._md_vars if not getattr(v, "dimensions", None)]
 
     def input_handle(self, name: str) -> int:
         return self._handle(name, ("input",))
@@ -55,7 +61,9 @@ class FmuSlave(Slave):
     def _handle(self, name: str, causalities: tuple[str, ...]) -> int:
         index = self._index[name]
         variable = self._md_vars[index]
-        if variable.causality not in causalities or variable.type not in _REAL_TYPES:
+        if variable.causality not in causalities or getattr(variable, "dimensions", None):
+            raise KeyError(name)  # whole arrays are not signals; their elements are
+        if not exchangeable(self.archive.fmi_version, variable.type):
             raise KeyError(name)
         return index
 
@@ -66,8 +74,7 @@ class FmuSlave(Slave):
         if self.instance is None or not self._instantiated():
             self._pending[name] = value
             return
-        variable = self._md_vars[self._index[name]]
-        self.instance.set_value(variable.type, variable.valueReference, value)
+        self._set_value(self._md_vars[self._index[name]], value)
 
     def _instantiated(self) -> bool:
         return self.instance is not None and self.instance._instantiated
@@ -75,12 +82,14 @@ class FmuSlave(Slave):
     def _apply_start_values(self) -> None:
         assert self.instance is not None
         for name, value in self._pending.items():
-            variable = self._md_vars[self._index[name]]
-            self.instance.set_value(variable.type, variable.valueReference, value)
+            self._set_value(self._md_vars[self._index[name]], value)
         self._pending.clear()
 
     def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
         vrs, buf, view, n = self._buffer_for(handles)
+        if vrs is None:  # not all Float64: the typed path
+            buf.set(values)
+            return
         view[:] = values
         self.instance.check(
             self._set_real(self._component, vrs, n, buf, *self._tail(n)), "set inputs"
@@ -88,6 +97,8 @@ class FmuSlave(Slave):
 
     def get_outputs(self, handles: np.ndarray) -> np.ndarray:
         vrs, buf, view, n = self._buffer_for(handles)
+        if vrs is None:
+            return buf.get()
         self.instance.check(
             self._get_real(self._component, vrs, n, buf, *self._tail(n)), "get outputs"
         )
@@ -97,11 +108,36 @@ class FmuSlave(Slave):
         key = handles.tobytes()
         cached = self._buffers.get(key)
         if cached is None:
-            vrs = [self._md_vars[int(h)].valueReference for h in handles]
-            buf, view = real_buffer(len(vrs))
-            cached = (vr_buffer(vrs), buf, view, len(vrs))
+            variables = [self._md_vars[int(h)] for h in handles]
+            vrs = [v.valueReference for v in variables]
+            types = [v.type for v in variables]
+            if any(t != _FAST_TYPE[self.archive.fmi_version] for t in types) or any(
+                hasattr(v, "element") for v in variables
+            ):
+                cached = (None, self._typed(variables), None, len(vrs))
+            else:
+                buf, view = real_buffer(len(vrs))
+                cached = (vr_buffer(vrs), buf, view, len(vrs))
             self._buffers[key] = cached
         return cached
+
+    def _typed(self, variables: list[Any]) -> TypedAccess:
+        assert self.instance is not None
+        return TypedAccess(
+            self.instance,
+            [v.type for v in variables],
+            [v.valueReference for v in variables],
+            [getattr(v, "element", None) for v in variables],
+            [getattr(v, "size", 1) for v in variables],
+        )
+
+    def _set_value(self, variable: Any, value: object) -> None:
+        """A start value, event or parameter: scalars by type, array elements in place."""
+        assert self.instance is not None
+        if hasattr(variable, "element"):
+            self._typed([variable]).set(np.array([float(value)]))  # type: ignore[arg-type]
+        else:
+            self.instance.set_value(variable.type, variable.valueReference, value)
 
     def _bind_real_access(self) -> None:
         """Bind the raw get/set functions for Real values (after instantiation)."""
@@ -133,7 +169,7 @@ class FmuSlave(Slave):
 
 def _to_variable(v: Any) -> Variable:
     type_name = "Real" if v.type in _REAL_TYPES else v.type
-    if type_name not in ("Real", "Boolean", "String"):
+    if type_name == "Enumeration" or type_name.startswith(("Int", "UInt")):
         type_name = "Integer"
     return Variable(
         name=v.name,

@@ -9,6 +9,7 @@ class CoSimulationSlave(FmuSlave):
     """Calls doStep at each communication point with the inputs set before it."""
 
     kind = "co_simulation"
+    solver_ignored = False  # the config gave a solver, but the FMU integrates itself
 
     def setup(self, start_time: float, stop_time: float) -> None:
         self.start_time, self.stop_time = start_time, stop_time
@@ -26,3 +27,10 @@ class CoSimulationSlave(FmuSlave):
         assert self.instance is not None
         self.instance.time = t
         self.instance.do_step(t, dt)
+
+    @property
+    def description(self) -> dict[str, object]:
+        info = super().description
+        if self.solver_ignored:
+            info["solver"] = "ignored: a Co-Simulation FMU integrates itself"
+        return info

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from ..config.model import SolverConfig
 from ..errors import SimulationError
@@ -29,6 +31,7 @@ class ModelExchangeSlave(FmuSlave):
         self.solver = solver or SolverConfig()
         self.model: MeModel | None = None
         self.integrator: Integrator | None = None
+        self._last_typed: dict[bytes, np.ndarray] = {}
 
     def setup(self, start_time: float, stop_time: float) -> None:
         self.start_time, self.stop_time = start_time, stop_time
@@ -49,6 +52,42 @@ class ModelExchangeSlave(FmuSlave):
             raise SimulationError(f"FMU {self.name!r} asked to terminate during initialisation")
         self.model.set_point(self.start_time, self.model.x_c)
         self.integrator = make_integrator(self.model, self.solver)
+
+    def set_parameter(self, name: str, value: object) -> None:
+        """Between steps, all but continuous Real inputs change in event mode (as FMI asks)."""
+        variable = self._md_vars[self._index[name]] if name in self._index else None
+        continuous_input = (
+            variable is not None
+            and variable.causality == "input"
+            and (variable.type in ("Real", "Float64") and variable.variability == "continuous")
+        )
+        if self.model is None or continuous_input:
+            super().set_parameter(name, value)
+            return
+        self._in_event_mode(lambda: super(ModelExchangeSlave, self).set_parameter(name, value))
+
+    def _in_event_mode(self, action: Callable[[], None]) -> None:
+        assert self.instance is not None and self.model is not None
+        self.instance.enter_event_mode()
+        action()
+        if self.model.event_iteration(enter_event_mode=False):
+            raise SimulationError(
+                f"FMU {self.name!r} asked to terminate at t = {self.instance.time:.9g} s",
+                time=self.instance.time,
+            )
+
+    def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
+        """Real inputs directly; a changed discrete (Integer/Boolean) input in event mode."""
+        vrs = self._buffer_for(handles)[0]
+        if vrs is not None or self.model is None:
+            super().set_inputs(handles, values)
+            return
+        key = handles.tobytes()
+        last = self._last_typed.get(key)
+        if last is not None and np.array_equal(last, values):
+            return
+        self._last_typed[key] = np.array(values, dtype=float)
+        self._in_event_mode(lambda: super(ModelExchangeSlave, self).set_inputs(handles, values))
 
     def do_step(self, t: float, dt: float) -> None:
         assert self.integrator is not None

@@ -1,18 +1,22 @@
 /*
- * FMI 2.0 Model Exchange glue for any model written against model.h.
+ * FMI 2.0 glue for any model written against model.h: Model Exchange, and Co-Simulation when
+ * config.h defines HAS_CO_SIMULATION 1 (doStep: cosim.h's RK4 with events).
  *
- * Every function of fmi2Functions.h is exported (importers such as fmpy resolve all of them);
- * the Co-Simulation and directional-derivative functions return fmi2Error with a log message.
+ * Every function of fmi2Functions.h is exported (importers such as fmpy resolve all of them),
+ * unless OMIT_OPTIONAL_FUNCTIONS is defined (a test of importers: then the FMU-state and
+ * derivative functions are left out); the directional-derivative and status functions return
+ * fmi2Error with a log message.
  * Errors are always logged; event messages only with debug logging on.
  */
 #include "fmi2Functions.h"
-#include "glue.h"
+#include "cosim.h"
 
 typedef struct {
     ModelInstance model; /* first member: the glue casts between the two */
     char *name;
     fmi2CallbackFunctions callbacks;
     bool loggingOn;
+    bool cosim; /* instantiated as Co-Simulation */
 } Instance;
 
 /* ---- logging ------------------------------------------------------------------------------ */
@@ -102,8 +106,7 @@ static fmi2Status not_supported(fmi2Component c, const char *fn)
 {
     Instance *inst = (Instance *)c;
     if (inst) {
-        log_error(inst, "%s is not supported: this FMU implements Model Exchange only and "
-                        "provides no directional derivatives", fn);
+        log_error(inst, "%s is not supported by this FMU", fn);
     }
     return fmi2Error;
 }
@@ -171,9 +174,12 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     GLUE_UNUSED(fmuResourceLocation);
     GLUE_UNUSED(visible);
     const char *name = instanceName ? instanceName : "?";
-    if (fmuType != fmi2ModelExchange) {
+    bool offered = fmuType == fmi2ModelExchange ? HAS_MODEL_EXCHANGE : HAS_CO_SIMULATION;
+    if (!offered) {
         emit(functions, name, fmi2Error, "logStatusError",
-             "fmi2Instantiate: only Model Exchange (fmi2ModelExchange) is supported");
+             fmuType == fmi2ModelExchange
+                 ? "fmi2Instantiate: this FMU does not implement Model Exchange"
+                 : "fmi2Instantiate: this FMU does not implement Co-Simulation");
         return NULL;
     }
     if (!fmuGUID || strcmp(fmuGUID, INSTANTIATION_TOKEN) != 0) {
@@ -194,6 +200,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         inst->callbacks = *functions;
     }
     inst->loggingOn = loggingOn != fmi2False;
+    inst->cosim = fmuType == fmi2CoSimulation;
     inst->model.mode = MODE_INSTANTIATED;
     inst->model.time = 0.0;
     model_set_start_values(&inst->model.data);
@@ -248,6 +255,10 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
         return fmi2Error;
     }
     inst->model.mode = MODE_EVENT;
+    if (inst->cosim && cs_handle_event(&inst->model)) { /* the initial event iteration */
+        log_error(inst, "fmi2ExitInitializationMode: the model asked to terminate");
+        return fmi2Error;
+    }
     return fmi2OK;
 }
 
@@ -312,8 +323,23 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           fmi2Boolean value[])
 {
+#if HAS_BOOLEAN
+    Instance *inst = (Instance *)c;
+    const char *fn = "fmi2GetBoolean";
+    if (!allowed(inst, fn, MASK_ANY) || !arrays_given(inst, fn, nvr, vr, value)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        if (!access_ok(inst, fn, vr[i], TYPE_BOOLEAN, false)) {
+            return fmi2Error;
+        }
+        value[i] = model_get_boolean(&inst->model, vr[i]) ? fmi2True : fmi2False;
+    }
+    return fmi2OK;
+#else
     GLUE_UNUSED(value);
     return no_variables_of_type(c, "fmi2GetBoolean", "Boolean", vr, nvr);
+#endif
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
@@ -375,8 +401,30 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Boolean value[])
 {
+#if HAS_BOOLEAN
+    Instance *inst = (Instance *)c;
+    const char *fn = "fmi2SetBoolean";
+    if (!allowed(inst, fn, MASK_BEFORE_INIT_END | MODE_EVENT) ||
+        !arrays_given(inst, fn, nvr, vr, value)) {
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        if (!access_ok(inst, fn, vr[i], TYPE_BOOLEAN, true)) {
+            return fmi2Error;
+        }
+        const char *problem = model_set_boolean(&inst->model, vr[i], value[i] != fmi2False);
+        if (problem) {
+            char message[GLUE_MESSAGE_SIZE];
+            glue_access_message(message, sizeof message, fn, vr[i], problem);
+            log_error(inst, "%s", message);
+            return fmi2Error;
+        }
+    }
+    return fmi2OK;
+#else
     GLUE_UNUSED(value);
     return no_variables_of_type(c, "fmi2SetBoolean", "Boolean", vr, nvr);
+#endif
 }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
@@ -386,6 +434,7 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     return no_variables_of_type(c, "fmi2SetString", "String", vr, nvr);
 }
 
+#ifndef OMIT_OPTIONAL_FUNCTIONS
 /* ---- FMU state ---------------------------------------------------------------------------- */
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
@@ -504,6 +553,8 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
     return not_supported(c, "fmi2GetDirectionalDerivative");
 }
 
+#endif /* OMIT_OPTIONAL_FUNCTIONS */
+
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
                                        size_t nvr, const fmi2Integer order[],
                                        const fmi2Real value[])
@@ -528,10 +579,26 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
-    GLUE_UNUSED(currentCommunicationPoint);
-    GLUE_UNUSED(communicationStepSize);
+    Instance *inst = (Instance *)c;
     GLUE_UNUSED(noSetFMUStatePriorToCurrentPoint);
-    return not_supported(c, "fmi2DoStep");
+    if (!allowed(inst, "fmi2DoStep", MODE_EVENT)) {
+        return fmi2Error;
+    }
+    if (!inst->cosim) {
+        return not_supported(c, "fmi2DoStep (on a Model Exchange instance)");
+    }
+    const char *problem = NULL;
+    switch (cs_do_step(&inst->model, currentCommunicationPoint, communicationStepSize, &problem)) {
+    case CS_STEP_OK: return fmi2OK;
+    case CS_STEP_TERMINATE:
+        log_error(inst, "fmi2DoStep: the model asked to terminate at t = %.17g",
+                  inst->model.time);
+        return fmi2Discard;
+    case CS_STEP_ERROR: break;
+    }
+    log_error(inst, "fmi2DoStep: %s (t = %.17g, step %.17g)", problem, currentCommunicationPoint,
+              communicationStepSize);
+    return fmi2Error;
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)

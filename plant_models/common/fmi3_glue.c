@@ -1,14 +1,17 @@
 /*
- * FMI 3.0 Model Exchange glue for any model written against model.h.
+ * FMI 3.0 glue for any model written against model.h: Model Exchange, and Co-Simulation when
+ * config.h defines HAS_CO_SIMULATION 1 (doStep: cosim.h's RK4 with events; no event mode,
+ * no early return, no intermediate updates).
  *
- * Every function of fmi3Functions.h is exported (importers such as fmpy resolve all of them);
- * Co-Simulation, Scheduled Execution, clocks, configuration mode, dependencies and
+ * Every function of fmi3Functions.h is exported (importers such as fmpy resolve all of them),
+ * unless OMIT_OPTIONAL_FUNCTIONS is defined (then the FMU-state, dependency and derivative
+ * functions are left out, to test importers); Scheduled Execution, clocks, configuration mode, dependencies and
  * directional/adjoint derivatives return fmi3Error with a log message, as do getters and
  * setters of types the model has no variables of. Errors are always logged; event messages
  * only with debug logging on.
  */
 #include "fmi3Functions.h"
-#include "glue.h"
+#include "cosim.h"
 
 typedef struct {
     ModelInstance model; /* first member: the glue casts between the two */
@@ -16,6 +19,7 @@ typedef struct {
     fmi3InstanceEnvironment environment;
     fmi3LogMessageCallback logMessage;
     bool loggingOn;
+    bool cosim; /* instantiated as Co-Simulation */
 } Instance;
 
 /* ---- logging ------------------------------------------------------------------------------ */
@@ -97,8 +101,8 @@ static fmi3Status not_supported(fmi3Instance instance, const char *fn)
 {
     Instance *inst = (Instance *)instance;
     if (inst) {
-        log_error(inst, "%s is not supported: this FMU implements Model Exchange only, without "
-                        "clocks, configuration mode or partial derivatives", fn);
+        log_error(inst, "%s is not supported by this FMU (no clocks, configuration mode or "
+                        "partial derivatives)", fn);
     }
     return fmi3Error;
 }
@@ -142,6 +146,46 @@ fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, siz
     return fmi3OK;
 }
 
+static fmi3Instance new_instance(const char *fn, bool cosim, fmi3String instanceName,
+                                 fmi3String instantiationToken, fmi3Boolean loggingOn,
+                                 fmi3InstanceEnvironment environment,
+                                 fmi3LogMessageCallback logMessage)
+{
+    char message[GLUE_MESSAGE_SIZE] = "";
+    if (cosim ? !HAS_CO_SIMULATION : !HAS_MODEL_EXCHANGE) {
+        snprintf(message, sizeof message, "%s: this FMU does not implement %s", fn,
+                 cosim ? "Co-Simulation" : "Model Exchange");
+    } else if (!instantiationToken || strcmp(instantiationToken, INSTANTIATION_TOKEN) != 0) {
+        snprintf(message, sizeof message,
+                 "%s: the instantiationToken does not match the binary (" INSTANTIATION_TOKEN
+                 ")", fn);
+    }
+    const char *name = instanceName ? instanceName : "?";
+    size_t name_size = strlen(name) + 1;
+    Instance *inst = message[0] ? NULL : calloc(1, sizeof(Instance));
+    char *name_copy = inst ? malloc(name_size) : NULL;
+    if (!inst || !name_copy) {
+        free(inst);
+        if (!message[0]) {
+            snprintf(message, sizeof message, "%s: out of memory", fn);
+        }
+        if (logMessage) {
+            logMessage(environment, fmi3Error, "logStatusError", message);
+        }
+        return NULL;
+    }
+    memcpy(name_copy, name, name_size);
+    inst->name = name_copy;
+    inst->environment = environment;
+    inst->logMessage = logMessage;
+    inst->loggingOn = loggingOn;
+    inst->cosim = cosim;
+    inst->model.mode = MODE_INSTANTIATED;
+    inst->model.time = 0.0;
+    model_set_start_values(&inst->model.data);
+    return inst;
+}
+
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
                                           fmi3String resourcePath, fmi3Boolean visible,
                                           fmi3Boolean loggingOn,
@@ -150,36 +194,8 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
 {
     GLUE_UNUSED(resourcePath);
     GLUE_UNUSED(visible);
-    if (!instantiationToken || strcmp(instantiationToken, INSTANTIATION_TOKEN) != 0) {
-        if (logMessage) {
-            logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                       "fmi3InstantiateModelExchange: the instantiationToken does not match "
-                       "the binary (" INSTANTIATION_TOKEN ")");
-        }
-        return NULL;
-    }
-    const char *name = instanceName ? instanceName : "?";
-    size_t name_size = strlen(name) + 1;
-    Instance *inst = calloc(1, sizeof(Instance));
-    char *name_copy = malloc(name_size);
-    if (!inst || !name_copy) {
-        free(inst);
-        free(name_copy);
-        if (logMessage) {
-            logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                       "fmi3InstantiateModelExchange: out of memory");
-        }
-        return NULL;
-    }
-    memcpy(name_copy, name, name_size);
-    inst->name = name_copy;
-    inst->environment = instanceEnvironment;
-    inst->logMessage = logMessage;
-    inst->loggingOn = loggingOn;
-    inst->model.mode = MODE_INSTANTIATED;
-    inst->model.time = 0.0;
-    model_set_start_values(&inst->model.data);
-    return inst;
+    return new_instance("fmi3InstantiateModelExchange", false, instanceName, instantiationToken,
+                        loggingOn, instanceEnvironment, logMessage);
 }
 
 static void refuse_instantiation(fmi3InstanceEnvironment environment,
@@ -187,7 +203,7 @@ static void refuse_instantiation(fmi3InstanceEnvironment environment,
 {
     if (logMessage) {
         char message[GLUE_MESSAGE_SIZE];
-        snprintf(message, sizeof message, "%s: this FMU implements Model Exchange only", fn);
+        snprintf(message, sizeof message, "%s is not supported by this FMU", fn);
         logMessage(environment, fmi3Error, "logStatusError", message);
     }
 }
@@ -199,18 +215,16 @@ fmi3Instance fmi3InstantiateCoSimulation(
     size_t nRequiredIntermediateVariables, fmi3InstanceEnvironment instanceEnvironment,
     fmi3LogMessageCallback logMessage, fmi3IntermediateUpdateCallback intermediateUpdate)
 {
-    GLUE_UNUSED(instanceName);
-    GLUE_UNUSED(instantiationToken);
+    /* events are handled inside doStep, so eventModeUsed is not needed (the XML says so) */
     GLUE_UNUSED(resourcePath);
     GLUE_UNUSED(visible);
-    GLUE_UNUSED(loggingOn);
     GLUE_UNUSED(eventModeUsed);
     GLUE_UNUSED(earlyReturnAllowed);
     GLUE_UNUSED(requiredIntermediateVariables);
     GLUE_UNUSED(nRequiredIntermediateVariables);
     GLUE_UNUSED(intermediateUpdate);
-    refuse_instantiation(instanceEnvironment, logMessage, "fmi3InstantiateCoSimulation");
-    return NULL;
+    return new_instance("fmi3InstantiateCoSimulation", true, instanceName, instantiationToken,
+                        loggingOn, instanceEnvironment, logMessage);
 }
 
 fmi3Instance fmi3InstantiateScheduledExecution(
@@ -271,6 +285,10 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance)
         return fmi3Error;
     }
     inst->model.mode = MODE_EVENT;
+    if (inst->cosim && cs_handle_event(&inst->model)) { /* the initial event iteration */
+        log_error(inst, "fmi3ExitInitializationMode: the model asked to terminate");
+        return fmi3Error;
+    }
     return fmi3OK;
 }
 
@@ -315,20 +333,61 @@ static bool vector_args_ok(Instance *inst, const char *fn, const void *vr, size_
            size_ok(inst, fn, "nValues", nValues, nvr);
 }
 
+/* Float64 access by element: arrays (HAS_ARRAYS) have MODEL_VARIABLES[vr].size elements. */
+static size_t float64_size(ValueReference vr)
+{
+    return vr < N_VARIABLES && MODEL_VARIABLES[vr].size > 0 ? MODEL_VARIABLES[vr].size : 1;
+}
+
+static double get_float64(const ModelInstance *m, ValueReference vr, size_t k)
+{
+#if HAS_ARRAYS
+    return model_get_float64_element(m, vr, k);
+#else
+    GLUE_UNUSED(k);
+    return model_get_float64(m, vr);
+#endif
+}
+
+static const char *set_float64(ModelInstance *m, ValueReference vr, size_t k, double value)
+{
+#if HAS_ARRAYS
+    return model_set_float64_element(m, vr, k, value);
+#else
+    GLUE_UNUSED(k);
+    return model_set_float64(m, vr, value);
+#endif
+}
+
+/* Whether nValues is the number of elements of the (known, Float64) variables vr[]. */
+static bool float64_count_ok(Instance *inst, const char *fn, const fmi3ValueReference vr[],
+                             size_t nvr, size_t nValues)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < nvr; i++) {
+        if (!access_ok(inst, fn, vr[i], TYPE_FLOAT64, false)) {
+            return false;
+        }
+        n += float64_size(vr[i]);
+    }
+    return size_ok(inst, fn, "nValues", nValues, n);
+}
+
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, fmi3Float64 values[], size_t nValues)
 {
     Instance *inst = (Instance *)instance;
     const char *fn = "fmi3GetFloat64";
     if (!allowed(inst, fn, MASK_ANY) ||
-        !vector_args_ok(inst, fn, valueReferences, nValueReferences, values, nValues)) {
+        !pointers_given(inst, fn, nValueReferences == 0 || (valueReferences && values)) ||
+        !float64_count_ok(inst, fn, valueReferences, nValueReferences, nValues)) {
         return fmi3Error;
     }
+    size_t j = 0;
     for (size_t i = 0; i < nValueReferences; i++) {
-        if (!access_ok(inst, fn, valueReferences[i], TYPE_FLOAT64, false)) {
-            return fmi3Error;
+        for (size_t k = 0; k < float64_size(valueReferences[i]); k++) {
+            values[j++] = get_float64(&inst->model, valueReferences[i], k);
         }
-        values[i] = model_get_float64(&inst->model, valueReferences[i]);
     }
     return fmi3OK;
 }
@@ -357,21 +416,25 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     Instance *inst = (Instance *)instance;
     const char *fn = "fmi3SetFloat64";
     if (!allowed(inst, fn, MASK_BEFORE_INIT_END | MODE_EVENT | MODE_CONTINUOUS) ||
-        !vector_args_ok(inst, fn, valueReferences, nValueReferences, values, nValues)) {
+        !pointers_given(inst, fn, nValueReferences == 0 || (valueReferences && values)) ||
+        !float64_count_ok(inst, fn, valueReferences, nValueReferences, nValues)) {
         return fmi3Error;
     }
+    size_t j = 0;
     for (size_t i = 0; i < nValueReferences; i++) {
         ValueReference vr = valueReferences[i];
         if (!access_ok(inst, fn, vr, TYPE_FLOAT64, true)) {
             return fmi3Error;
         }
-        const char *problem = isfinite(values[i]) ? model_set_float64(&inst->model, vr, values[i])
-                                                  : "the value is not finite";
-        if (problem) {
-            char message[GLUE_MESSAGE_SIZE];
-            glue_access_message(message, sizeof message, fn, vr, problem);
-            log_error(inst, "%s (value %g)", message, values[i]);
-            return fmi3Error;
+        for (size_t k = 0; k < float64_size(vr); k++, j++) {
+            const char *problem = isfinite(values[j]) ? set_float64(&inst->model, vr, k, values[j])
+                                                      : "the value is not finite";
+            if (problem) {
+                char message[GLUE_MESSAGE_SIZE];
+                glue_access_message(message, sizeof message, fn, vr, problem);
+                log_error(inst, "%s (value %g)", message, values[j]);
+                return fmi3Error;
+            }
         }
     }
     return fmi3OK;
@@ -402,6 +465,51 @@ fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
     return fmi3OK;
 }
 
+#if HAS_BOOLEAN
+fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                          size_t nValueReferences, fmi3Boolean values[], size_t nValues)
+{
+    Instance *inst = (Instance *)instance;
+    const char *fn = "fmi3GetBoolean";
+    if (!allowed(inst, fn, MASK_ANY) ||
+        !vector_args_ok(inst, fn, valueReferences, nValueReferences, values, nValues)) {
+        return fmi3Error;
+    }
+    for (size_t i = 0; i < nValueReferences; i++) {
+        if (!access_ok(inst, fn, valueReferences[i], TYPE_BOOLEAN, false)) {
+            return fmi3Error;
+        }
+        values[i] = model_get_boolean(&inst->model, valueReferences[i]);
+    }
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                          size_t nValueReferences, const fmi3Boolean values[], size_t nValues)
+{
+    Instance *inst = (Instance *)instance;
+    const char *fn = "fmi3SetBoolean";
+    if (!allowed(inst, fn, MASK_BEFORE_INIT_END | MODE_EVENT) ||
+        !vector_args_ok(inst, fn, valueReferences, nValueReferences, values, nValues)) {
+        return fmi3Error;
+    }
+    for (size_t i = 0; i < nValueReferences; i++) {
+        ValueReference vr = valueReferences[i];
+        if (!access_ok(inst, fn, vr, TYPE_BOOLEAN, true)) {
+            return fmi3Error;
+        }
+        const char *problem = model_set_boolean(&inst->model, vr, values[i]);
+        if (problem) {
+            char message[GLUE_MESSAGE_SIZE];
+            glue_access_message(message, sizeof message, fn, vr, problem);
+            log_error(inst, "%s", message);
+            return fmi3Error;
+        }
+    }
+    return fmi3OK;
+}
+#endif
+
 /* Getters and setters of the types no model uses: fmi3Error for any value reference. */
 #define NO_GETTER(Name, CType)                                                                 \
     fmi3Status fmi3Get##Name(fmi3Instance instance, const fmi3ValueReference valueReferences[], \
@@ -431,7 +539,9 @@ NO_GETTER(UInt16, fmi3UInt16)
 NO_GETTER(UInt32, fmi3UInt32)
 NO_GETTER(Int64, fmi3Int64)
 NO_GETTER(UInt64, fmi3UInt64)
+#if !HAS_BOOLEAN
 NO_GETTER(Boolean, fmi3Boolean)
+#endif
 NO_GETTER(String, fmi3String)
 NO_SETTER(Float32, fmi3Float32)
 NO_SETTER(Int8, fmi3Int8)
@@ -441,7 +551,9 @@ NO_SETTER(UInt16, fmi3UInt16)
 NO_SETTER(UInt32, fmi3UInt32)
 NO_SETTER(Int64, fmi3Int64)
 NO_SETTER(UInt64, fmi3UInt64)
+#if !HAS_BOOLEAN
 NO_SETTER(Boolean, fmi3Boolean)
+#endif
 NO_SETTER(String, fmi3String)
 
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
@@ -482,6 +594,7 @@ fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueRef
                                 nValueReferences);
 }
 
+#ifndef OMIT_OPTIONAL_FUNCTIONS
 /* ---- FMU state ---------------------------------------------------------------------------- */
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
@@ -628,6 +741,8 @@ fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance,
     return not_supported(instance, "fmi3GetDirectionalDerivative");
 }
 
+#endif /* OMIT_OPTIONAL_FUNCTIONS */
+
 fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[],
                                     size_t nUnknowns, const fmi3ValueReference knowns[],
                                     size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
@@ -757,14 +872,29 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
                       fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation,
                       fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime)
 {
-    GLUE_UNUSED(currentCommunicationPoint);
-    GLUE_UNUSED(communicationStepSize);
+    Instance *inst = (Instance *)instance;
+    const char *fn = "fmi3DoStep";
     GLUE_UNUSED(noSetFMUStatePriorToCurrentPoint);
-    GLUE_UNUSED(eventHandlingNeeded);
-    GLUE_UNUSED(terminateSimulation);
-    GLUE_UNUSED(earlyReturn);
-    GLUE_UNUSED(lastSuccessfulTime);
-    return not_supported(instance, "fmi3DoStep");
+    bool given = eventHandlingNeeded && terminateSimulation && earlyReturn && lastSuccessfulTime;
+    if (!allowed(inst, fn, MODE_EVENT) || !pointers_given(inst, fn, given)) {
+        return fmi3Error;
+    }
+    if (!inst->cosim) {
+        return not_supported(instance, "fmi3DoStep (on a Model Exchange instance)");
+    }
+    const char *problem = NULL;
+    CsStepResult result =
+        cs_do_step(&inst->model, currentCommunicationPoint, communicationStepSize, &problem);
+    *eventHandlingNeeded = false;
+    *earlyReturn = false;
+    *terminateSimulation = result == CS_STEP_TERMINATE;
+    *lastSuccessfulTime = inst->model.time;
+    if (result == CS_STEP_ERROR) {
+        log_error(inst, "fmi3DoStep: %s (t = %.17g, step %.17g)", problem,
+                  currentCommunicationPoint, communicationStepSize);
+        return fmi3Error;
+    }
+    return fmi3OK;
 }
 
 fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference,

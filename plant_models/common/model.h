@@ -6,8 +6,9 @@
  * The glue (fmi2_glue.c or fmi3_glue.c, one per binary) owns the FMI state machine, argument
  * checks, logging and FMU-state handling, and calls only the functions declared here.
  *
- * Variables are scalars of type Float64 (FMI 2 Real) or Int32 (FMI 2 Integer) with contiguous
- * value references 0 .. N_VARIABLES - 1; MODEL_VARIABLES is indexed by value reference.
+ * Variables are scalars of type Float64 (FMI 2 Real), Int32 (FMI 2 Integer) or, if config.h
+ * defines HAS_BOOLEAN 1, Boolean, with contiguous value references 0 .. N_VARIABLES - 1;
+ * MODEL_VARIABLES is indexed by value reference.
  */
 #ifndef MODEL_H
 #define MODEL_H
@@ -37,7 +38,12 @@ typedef enum {
     MODE_TERMINATED = 16
 } Mode;
 
-/* BOOLEAN and STRING exist only so the glue can reject those calls by type. */
+#ifndef HAS_BOOLEAN
+#define HAS_BOOLEAN 0
+#endif
+
+/* STRING exists only so the glue can reject those calls by type (BOOLEAN too without
+ * HAS_BOOLEAN). */
 typedef enum { TYPE_FLOAT64, TYPE_INT32, TYPE_BOOLEAN, TYPE_STRING, TYPE_OTHER } VariableType;
 
 /* What may be set through the setters and when (the glue enforces it). */
@@ -53,7 +59,12 @@ typedef struct {
     const char *name;
     VariableType type;
     VariableKind kind;
+    unsigned size; /* FMI 3 Float64 arrays (HAS_ARRAYS): number of elements; 0 = scalar */
 } VariableInfo;
+
+#ifndef HAS_ARRAYS
+#define HAS_ARRAYS 0
+#endif
 
 /* Defined in model.c, indexed by value reference. */
 MODEL_INTERNAL extern const VariableInfo MODEL_VARIABLES[N_VARIABLES];
@@ -70,6 +81,8 @@ typedef struct {
 typedef struct {
     Mode mode;
     double time;
+    bool nextEventTimeDefined; /* Co-Simulation: the next time event (cosim.h) */
+    double nextEventTime;
     ModelData data;
 } ModelInstance;
 
@@ -97,6 +110,17 @@ MODEL_INTERNAL int32_t model_get_int32(const ModelInstance *m, ValueReference vr
 /* Setters: vr is known, of this type and settable now. Return NULL or why the value is bad. */
 MODEL_INTERNAL const char *model_set_float64(ModelInstance *m, ValueReference vr, double value);
 MODEL_INTERNAL const char *model_set_int32(ModelInstance *m, ValueReference vr, int32_t value);
+#if HAS_ARRAYS
+/* Element k (0-based; 0 for scalars) of a Float64 variable, for the FMI 3 glue. */
+MODEL_INTERNAL double model_get_float64_element(const ModelInstance *m, ValueReference vr,
+                                                size_t k);
+MODEL_INTERNAL const char *model_set_float64_element(ModelInstance *m, ValueReference vr,
+                                                     size_t k, double value);
+#endif
+#if HAS_BOOLEAN
+MODEL_INTERNAL bool model_get_boolean(const ModelInstance *m, ValueReference vr);
+MODEL_INTERNAL const char *model_set_boolean(ModelInstance *m, ValueReference vr, bool value);
+#endif
 
 /* The state vector x (NX entries) in the order of the model description's derivatives. */
 MODEL_INTERNAL void model_get_states(const ModelInstance *m, double x[]);

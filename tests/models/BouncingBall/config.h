@@ -5,6 +5,10 @@
 #include <stdbool.h>
 
 #define MODEL_IDENTIFIER "BouncingBall"
+#define HAS_MODEL_EXCHANGE 1
+#define HAS_CO_SIMULATION 1 /* doStep: plant_models/common/cosim.h */
+#define CS_SUBSTEPS 10
+
 #define INSTANTIATION_TOKEN "{c0221bfc-b28a-49fd-9b03-d3f506fc5301}"
 
 #define NX 2 /* h, v */

@@ -5,6 +5,10 @@
 #include <stdint.h>
 
 #define MODEL_IDENTIFIER "TimeEvents"
+#define HAS_MODEL_EXCHANGE 1
+#define HAS_CO_SIMULATION 1 /* doStep: plant_models/common/cosim.h */
+#define CS_SUBSTEPS 10
+
 #define INSTANTIATION_TOKEN "{1fd86c25-c546-41ba-855a-2c93c4b20b6b}"
 
 #define NX 1 /* x */

@@ -13,6 +13,14 @@
     </SourceFiles>
   </ModelExchange>
 
+  <CoSimulation modelIdentifier="BouncingBall" canHandleVariableCommunicationStepSize="true"
+    canGetAndSetFMUstate="true" canSerializeFMUstate="true">
+    <SourceFiles>
+      <File name="model.c"/>
+      <File name="fmi2_glue.c"/>
+    </SourceFiles>
+  </CoSimulation>
+
   <UnitDefinitions>
     <Unit name="m"><BaseUnit m="1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>

@@ -7,6 +7,9 @@
   <ModelExchange modelIdentifier="BouncingBall" needsCompletedIntegratorStep="false"
     canGetAndSetFMUState="true" canSerializeFMUState="true"/>
 
+  <CoSimulation modelIdentifier="BouncingBall" canHandleVariableCommunicationStepSize="true"
+    canGetAndSetFMUState="true" canSerializeFMUState="true"/>
+
   <UnitDefinitions>
     <Unit name="m"><BaseUnit m="1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>

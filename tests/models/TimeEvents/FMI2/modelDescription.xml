@@ -13,6 +13,14 @@
     </SourceFiles>
   </ModelExchange>
 
+  <CoSimulation modelIdentifier="TimeEvents" canHandleVariableCommunicationStepSize="true"
+    canGetAndSetFMUstate="true" canSerializeFMUstate="true">
+    <SourceFiles>
+      <File name="model.c"/>
+      <File name="fmi2_glue.c"/>
+    </SourceFiles>
+  </CoSimulation>
+
   <UnitDefinitions>
     <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>

@@ -7,6 +7,9 @@
   <ModelExchange modelIdentifier="TimeEvents" needsCompletedIntegratorStep="false"
     canGetAndSetFMUState="true" canSerializeFMUState="true"/>
 
+  <CoSimulation modelIdentifier="TimeEvents" canHandleVariableCommunicationStepSize="true"
+    canGetAndSetFMUState="true" canSerializeFMUState="true"/>
+
   <UnitDefinitions>
     <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>

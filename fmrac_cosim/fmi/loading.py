@@ -1,0 +1,129 @@
+"""Loading an FMU's binary: tolerant of missing optional FMI functions, clear when it cannot.
+
+fmpy's classes resolve every FMI function of the standard when they load a library and fail on
+the first one missing, although vendor FMUs often leave optional ones out (FMU state,
+directional derivatives, the getters of types they do not use...). Here a missing function
+becomes a stub that raises ``FmuError`` naming it if it is ever called, and only the functions
+a run of the chosen interface always needs must exist.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import fmpy
+from fmpy import fmi2, fmi3
+
+from ..errors import FmuError
+
+_COMMON = ["Instantiate", "FreeInstance", "EnterInitializationMode", "ExitInitializationMode",
+           "Terminate"]  # fmt: skip
+_ME = ["EnterEventMode", "EnterContinuousTimeMode", "CompletedIntegratorStep", "SetTime",
+       "SetContinuousStates", "GetEventIndicators", "GetContinuousStates",
+       "GetNominalsOfContinuousStates"]  # fmt: skip
+REQUIRED: dict[tuple[int, str], list[str]] = {
+    (2, "model_exchange"): [f"fmi2{f}" for f in [*_COMMON, "SetupExperiment", "GetReal",
+                            "SetReal", *_ME, "NewDiscreteStates", "GetDerivatives"]],
+    (2, "co_simulation"): [f"fmi2{f}" for f in [*_COMMON, "SetupExperiment", "GetReal",
+                           "SetReal", "DoStep"]],
+    (3, "model_exchange"): [f"fmi3{f}" for f in [*_COMMON[1:], "InstantiateModelExchange",
+                            "GetFloat64", "SetFloat64", *_ME, "UpdateDiscreteStates",
+                            "GetContinuousStateDerivatives"]],
+    (3, "co_simulation"): [f"fmi3{f}" for f in [*_COMMON[1:], "InstantiateCoSimulation",
+                           "GetFloat64", "SetFloat64", "DoStep"]],
+}  # fmt: skip
+
+
+class MissingFunction:
+    """Stands in for an FMI function the library lacks; raises if the run calls it."""
+
+    def __init__(self, name: str) -> None:
+        self.__name__ = name
+
+    def __call__(self, *args: Any) -> int:
+        raise FmuError(f"the FMU's binary lacks {self.__name__}, which this run needs")
+
+
+class _TolerantLibrary:
+    """A view of a ctypes library that hands out stubs for missing ``fmi*`` functions."""
+
+    def __init__(self, dll: Any) -> None:
+        self.dll, self.missing = dll, []
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            return getattr(self.dll, name)
+        except AttributeError:
+            if not name.startswith("fmi"):
+                raise
+            self.missing.append(name)
+            return MissingFunction(name)
+
+
+class _Tolerant:
+    """Mixin for fmpy's FMU classes: load whatever functions the library has."""
+
+    missing_functions: list[str]
+
+    def _loadFunctions(self) -> None:  # noqa: N802 - fmpy's name
+        library = _TolerantLibrary(self.dll)  # type: ignore[has-type]
+        self.dll = library
+        try:
+            super()._loadFunctions()  # type: ignore[misc]
+        finally:
+            self.dll = library.dll
+            self.missing_functions = library.missing
+
+
+# the class names must start with FMU2/FMU3: fmpy derives the function prefix from them
+_CLASSES = {
+    (2, "model_exchange"): type("FMU2ModelTolerant", (_Tolerant, fmi2.FMU2Model), {}),
+    (2, "co_simulation"): type("FMU2SlaveTolerant", (_Tolerant, fmi2.FMU2Slave), {}),
+    (3, "model_exchange"): type("FMU3ModelTolerant", (_Tolerant, fmi3.FMU3Model), {}),
+    (3, "co_simulation"): type("FMU3SlaveTolerant", (_Tolerant, fmi3.FMU3Slave), {}),
+}
+
+
+def load_library(path: Path, unzip_dir: Path, md: Any, kind: str, name: str) -> Any:
+    """fmpy's FMU object for ``kind``; FmuError if the binary is absent or lacks a needed one."""
+    version = int(md.fmiVersion.split(".")[0])
+    interface = md.modelExchange if kind == "model_exchange" else md.coSimulation
+    cls = _CLASSES.get((version, kind))
+    if cls is None:
+        raise FmuError(f"{path}: FMI {md.fmiVersion} is not supported")
+    check_binary(path, unzip_dir, version, interface.modelIdentifier)
+    token = md.guid if version == 2 else md.instantiationToken
+    try:
+        fmu = cls(
+            guid=token,
+            unzipDirectory=str(unzip_dir),
+            modelIdentifier=interface.modelIdentifier,
+            instanceName=name,
+        )
+    except Exception as exc:  # fmpy raises bare Exceptions for libraries that do not load
+        raise FmuError(f"{path}: cannot load the FMU's binary ({exc})") from exc
+    lacking = [f for f in REQUIRED[(version, kind)] if f in fmu.missing_functions]
+    if lacking:
+        fmu.freeLibrary()
+        raise FmuError(f"{path}: the binary lacks {', '.join(lacking)} (needed for {kind})")
+    return fmu
+
+
+def platforms(unzip_dir: Path) -> list[str]:
+    """The platforms an extracted FMU has binaries for."""
+    binaries = unzip_dir / "binaries"
+    return sorted(p.name for p in binaries.iterdir() if p.is_dir()) if binaries.is_dir() else []
+
+
+def check_binary(path: Path, unzip_dir: Path, version: int, identifier: str) -> None:
+    """FmuError listing the FMU's platforms (and how to compile its sources) if ours is absent."""
+    platform = fmpy.platform if version == 2 else fmpy.platform_tuple
+    binary = unzip_dir / "binaries" / platform / f"{identifier}{fmpy.sharedLibraryExtension}"
+    if binary.is_file():
+        return
+    has = ", ".join(platforms(unzip_dir)) or "none"
+    message = f"{path}: no binary for this platform ({platform}); it has binaries for: {has}"
+    if (unzip_dir / "sources").is_dir():
+        message += f"; it ships sources: compile them with `fmrac-cosim compile {path}`"
+    raise FmuError(message)

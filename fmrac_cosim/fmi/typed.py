@@ -1,0 +1,134 @@
+"""Exchanging non-Float64 variables (Float32, integers, Boolean, FMI 3 array elements) as floats.
+
+The master's signals are float64 vectors. A set of handles whose variables are all Real/Float64
+uses the fast path of ``FmuSlave``; any other mix goes through a ``TypedAccess``, built once per
+handle set: one ctypes buffer and one raw get/set function per FMI type, values converted to
+and from float64 (integers up to 2**53 and Booleans exactly; a Boolean input is true if != 0).
+"""
+
+from __future__ import annotations
+
+import ctypes
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from fmpy import fmi2, fmi3
+
+from .instance import FmuInstance
+
+_CTYPES: dict[int, dict[str, Any]] = {
+    2: {"Real": fmi2.fmi2Real, "Integer": fmi2.fmi2Integer, "Enumeration": fmi2.fmi2Integer,
+        "Boolean": fmi2.fmi2Boolean},
+    3: {"Float64": fmi3.fmi3Float64, "Float32": fmi3.fmi3Float32, "Int64": fmi3.fmi3Int64,
+        "Int32": fmi3.fmi3Int32, "Int16": fmi3.fmi3Int16, "Int8": fmi3.fmi3Int8,
+        "UInt64": fmi3.fmi3UInt64, "UInt32": fmi3.fmi3UInt32, "UInt16": fmi3.fmi3UInt16,
+        "UInt8": fmi3.fmi3UInt8, "Boolean": fmi3.fmi3Boolean, "Enumeration": fmi3.fmi3Int64},
+}  # fmt: skip
+_FUNCTION_TYPE = {"Enumeration": "Integer"}  # FMI 2 enumerations use fmi2Get/SetInteger
+
+
+def exchangeable(fmi_version: int, type_name: str) -> bool:
+    """Whether variables of ``type_name`` can be connected (every type but String/Binary)."""
+    return type_name in _CTYPES[fmi_version]
+
+
+@dataclass
+class _Group:
+    positions: np.ndarray  # where this type's values go in the float vector
+    offsets: np.ndarray  # where they are in the buffer
+    vrs: ctypes.Array
+    buffer: ctypes.Array
+    getter: Any
+    setter: Any
+    convert: Any  # float -> the Python value the ctypes buffer takes
+    array: bool  # some variable is an array: read it before writing elements
+
+
+class TypedAccess:
+    """Get/set a fixed list of variables (or FMI 3 array elements) of mixed types as floats.
+
+    ``elements[i]`` is the 0-based flat index into an array variable of ``sizes[i]`` values
+    (``None`` and 1 for a scalar); an array is read and written whole, elements picked out.
+    """
+
+    def __init__(
+        self,
+        instance: FmuInstance,
+        types: Sequence[str],
+        vrs: Sequence[int],
+        elements: Sequence[int | None] | None = None,
+        sizes: Sequence[int] | None = None,
+    ) -> None:
+        self.instance, self.n = instance, len(vrs)
+        elements = elements if elements is not None else [None] * len(vrs)
+        sizes = sizes if sizes is not None else [1] * len(vrs)
+        version = instance.fmi_version
+        self._tail = (lambda n: ()) if version == 2 else (lambda n: (n,))
+        by_type = {t: [i for i, u in enumerate(types) if u == t] for t in types}
+        self._groups = [
+            self._group(version, t, pos, vrs, elements, sizes) for t, pos in by_type.items()
+        ]
+
+    def _group(
+        self,
+        version: int,
+        type_name: str,
+        pos: list[int],
+        vrs: Sequence[int],
+        elements: Sequence[int | None],
+        sizes: Sequence[int],
+    ) -> _Group:
+        offset, first = 0, {}  # each variable once, at its offset in the buffer
+        for i in pos:
+            if vrs[i] not in first:
+                first[vrs[i]], offset = offset, offset + sizes[i]
+        fn = _function_name(version, type_name)
+        return _Group(
+            positions=np.array(pos, dtype=np.intp),
+            offsets=np.array([first[vrs[i]] + (elements[i] or 0) for i in pos], dtype=np.intp),
+            vrs=(ctypes.c_uint * len(first))(*first),
+            buffer=(_CTYPES[version][type_name] * offset)(),
+            getter=self.instance.raw(f"fmi{version}Get{fn}"),
+            setter=self.instance.raw(f"fmi{version}Set{fn}"),
+            convert=_converter(type_name),
+            array=any(sizes[i] > 1 for i in pos),
+        )
+
+    def _read(self, g: _Group) -> None:
+        status = g.getter(
+            self.instance.component, g.vrs, len(g.vrs), g.buffer, *self._tail(len(g.buffer))
+        )
+        self.instance.check(status, "get outputs")
+
+    def get(self) -> np.ndarray:
+        out = np.empty(self.n)
+        for g in self._groups:
+            self._read(g)
+            out[g.positions] = np.array(g.buffer[:], dtype=float)[g.offsets]
+        return out
+
+    def set(self, values: np.ndarray) -> None:
+        c = self.instance.component
+        for g in self._groups:
+            if g.array:
+                self._read(g)
+            for offset, v in zip(g.offsets, values[g.positions]):
+                g.buffer[offset] = g.convert(v)
+            status = g.setter(c, g.vrs, len(g.vrs), g.buffer, *self._tail(len(g.buffer)))
+            self.instance.check(status, "set inputs")
+
+
+def _converter(type_name: str) -> Any:
+    if type_name == "Boolean":
+        return lambda v: bool(v != 0.0)
+    if type_name in ("Real", "Float64", "Float32"):
+        return float
+    return lambda v: int(round(v))
+
+
+def _function_name(version: int, type_name: str) -> str:
+    if version == 2:
+        return _FUNCTION_TYPE.get(type_name, type_name)
+    return "Int64" if type_name == "Enumeration" else type_name

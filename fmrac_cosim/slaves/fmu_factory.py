@@ -1,0 +1,96 @@
+"""From a component config to an FMU slave: interface choice, name map, start values."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from ..config.model import ComponentConfig
+from ..errors import ConfigError
+from ..fmi.archive import read_description
+from ..fmi.instance import Kind
+from .base import Slave
+from .mapped import MappedSlave
+
+LABELS: dict[str, str] = {"model_exchange": "Model Exchange", "co_simulation": "Co-Simulation"}
+
+
+def interfaces_of(md: Any) -> list[Kind]:
+    """The interfaces a model description offers, Model Exchange first."""
+    found: list[Kind] = []
+    if md.modelExchange is not None:
+        found.append("model_exchange")
+    if md.coSimulation is not None:
+        found.append("co_simulation")
+    return found
+
+
+def choose_interface(component: ComponentConfig, md: Any, source: Path | None) -> Kind:
+    """``auto``: ME if the FMU has both and ``solver`` is given, else CS or the one it has."""
+    has = interfaces_of(md)
+    key = f"components.{component.name}.interface"
+    name = component.fmu.name if component.fmu else "the FMU"
+    if not has:
+        raise ConfigError(source, key, f"{name} has neither Model Exchange nor Co-Simulation")
+    wanted = component.interface
+    if wanted == "auto":
+        if len(has) == 2:
+            return "model_exchange" if component.solver_given else "co_simulation"
+        return has[0]
+    if wanted not in has:
+        offered = " and ".join(LABELS[k] for k in has)
+        raise ConfigError(
+            source, key, f"{name} has no {LABELS[wanted]} interface; it has {offered} only"
+        )
+    return wanted  # type: ignore[return-value]
+
+
+def create_fmu_slave(component: ComponentConfig, source: Path | None) -> Slave:
+    """The FMU slave of ``component``, mapped, with its start values pending."""
+    from .fmu_cs import CoSimulationSlave
+    from .fmu_me import ModelExchangeSlave
+
+    assert component.fmu is not None
+    kind = choose_interface(component, read_description(component.fmu), source)
+    slave: Slave
+    if kind == "model_exchange":
+        slave = ModelExchangeSlave(component.name, component.fmu, None, component.solver)
+    else:
+        slave = CoSimulationSlave(component.name, component.fmu, None)
+        slave.solver_ignored = component.solver_given
+    try:
+        if component.map:
+            _check_map(slave, component, source)
+            slave = MappedSlave(slave, component.map)
+        _apply_start_values(slave, component, source)
+    except BaseException:
+        slave.end_simulation()
+        raise
+    return slave
+
+
+def _check_map(slave: Slave, component: ComponentConfig, source: Path | None) -> None:
+    from ..master.system import did_you_mean
+
+    names = [v.name for v in slave.variables]
+    for ours, m in component.map.items():
+        if m.name not in names:
+            raise ConfigError(
+                source,
+                f"components.{component.name}.map.{ours}",
+                f"the FMU has no variable {m.name!r}{did_you_mean(m.name, names)}",
+            )
+
+
+def _apply_start_values(slave: Slave, component: ComponentConfig, source: Path | None) -> None:
+    from ..master.system import did_you_mean
+
+    names = [v.name for v in slave.variables]
+    for name, value in component.start_values.items():
+        if name not in names:
+            raise ConfigError(
+                source,
+                f"components.{component.name}.start_values.{name}",
+                f"the FMU has no variable {name!r}{did_you_mean(name, names)}",
+            )
+        slave.set_parameter(name, value)

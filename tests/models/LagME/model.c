@@ -1,0 +1,1 @@
+../Lag/model.c
