@@ -19,7 +19,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .runner import run_config
 
     config = load_config(args.config, args.set or ())
-    report = run_config(config, Path(args.output))
+    report = run_config(config, Path(args.output), path=args.path)
     outcome = report.outcome
     if not outcome.ok:
         print(
@@ -125,6 +125,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("config")
     p.add_argument("-o", "--output", default="results", help="output folder (default: results)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a value")
+    p.add_argument(
+        "--path",
+        choices=["auto", "generic", "fast"],
+        default="auto",
+        help="execution path: the compiled fast path when it supports the config "
+        "(auto, default), always the generic master, or require the fast path",
+    )
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("validate", help="check a configuration without running it")

@@ -118,6 +118,10 @@ class RunReport:
     result: RunResult
     csv: Path | None
     metadata: Path | None
+    path: str = "generic"  # which execution path produced it: "generic" or "fast"
+
+
+PATHS = ("auto", "generic", "fast")
 
 
 def run_config(
@@ -126,12 +130,54 @@ def run_config(
     *,
     progress: bool | None = None,
     extra_observers: Sequence[Observer] = (),
+    path: str = "auto",
 ) -> RunReport:
     """Run ``config``; write ``<outdir>/<name>.csv`` and ``.meta.yaml`` if ``outdir`` is given.
 
-    Config and FMU errors found before the run raise; failures during the run are reported
-    in the outcome (status and message) with the data up to that point kept.
+    ``path``: ``"auto"`` takes the compiled fast path when it supports the config (see
+    :mod:`fmrac_cosim.fast`) and the generic master otherwise; ``"generic"`` or ``"fast"``
+    force one (``"fast"`` raises ``FastPathUnsupported`` with the reason). Both give the same
+    results; the report and the metadata say which ran. Config and FMU errors found before
+    the run raise; failures during the run are reported in the outcome (status and message)
+    with the data up to that point kept.
     """
+    if path not in PATHS:
+        raise ValueError(f"path: expected one of {', '.join(PATHS)}, got {path!r}")
+    if path != "generic":
+        report = _try_fast(config, outdir, progress, extra_observers, required=path == "fast")
+        if report is not None:
+            return report
+    return _run_generic(config, outdir, progress, extra_observers)
+
+
+def _try_fast(
+    config: RunConfig,
+    outdir: Path | None,
+    progress: bool | None,
+    extra_observers: Sequence[Observer],
+    required: bool,
+) -> RunReport | None:
+    """The fast path's report, or None when it does not support ``config`` (and not required)."""
+    try:
+        from .fast import FastPathUnsupported, run_fast
+    except ImportError:  # numba missing: only the generic path
+        if required:
+            raise
+        return None
+    try:
+        return run_fast(config, outdir, progress=progress, extra_observers=extra_observers)
+    except FastPathUnsupported:
+        if required:
+            raise
+        return None
+
+
+def _run_generic(
+    config: RunConfig,
+    outdir: Path | None,
+    progress: bool | None,
+    extra_observers: Sequence[Observer],
+) -> RunReport:
     system = build_system(config)
     try:
         actions = scenario_actions(config, system)
@@ -157,6 +203,7 @@ def run_config(
         n_steps=config.n_steps,
         config=config.raw,
         coupling={
+            "path": "generic",
             **algorithm.description,
             "connections": [f"{c.source} -> {c.target}" for c in config.connections],
         },

@@ -139,3 +139,25 @@ def test_a_run_killed_mid_way_keeps_every_row_it_wrote(tmp_path):
     assert data["time"][-1] > 0.1 and np.all(np.diff(data["time"]) > 0)
     meta = yaml.safe_load((tmp_path / "demo.meta.yaml").read_text())
     assert meta["status"] == "running"  # killed from outside: the sidecar says it never finished
+
+
+@pytest.mark.integration
+def test_run_records_which_path_ran_and_fast_can_be_required(tmp_path, capsys):
+    from pathlib import Path
+
+    cfg = Path(__file__).parents[1] / "configs" / "1khz" / "tracking_fmrac.yaml"
+    for path in ("fast", "generic"):
+        out = tmp_path / path
+        assert (
+            main(["run", str(cfg), "-o", str(out), "--set", "stop_time=0.5", "--path", path]) == 0
+        )
+        meta = yaml.safe_load((out / "tracking_fmrac.meta.yaml").read_text())
+        assert meta["coupling"]["path"] == path
+    fast = read_csv(str(tmp_path / "fast" / "tracking_fmrac.csv"))
+    generic = read_csv(str(tmp_path / "generic" / "tracking_fmrac.csv"))
+    for name in generic.dtype.names:
+        np.testing.assert_array_equal(fast[name], generic[name])
+    # user slaves are outside the fast path: requiring it is a one-line usage error
+    assert main(["run", str(write(tmp_path)), "-o", str(tmp_path), "--path", "fast"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and len(err.splitlines()) == 1

@@ -69,10 +69,12 @@ def cosim_document(entry: dict, fmu: Path) -> dict:
     }
 
 
-def run_trace(name: str, fmu: Path):
+def run_trace(name: str, fmu: Path, path: str = "generic"):
     entry = TRACES[name]
-    report = run_config(config_from_dict(cosim_document(entry, fmu)), None, progress=False)
+    config = config_from_dict(cosim_document(entry, fmu))
+    report = run_config(config, None, progress=False, path=path)
     assert report.outcome.ok, report.outcome.message
+    assert report.path == path
     return report.result.to_structured(), load_trace(REFERENCE / entry["file"])
 
 
@@ -80,9 +82,10 @@ SMOOTH = [n for n, e in TRACES.items() if e["plant"]["coulomb"] != "sign"]
 SIGN = [n for n, e in TRACES.items() if e["plant"]["coulomb"] == "sign"]
 
 
+@pytest.mark.parametrize("path", ["generic", "fast"])
 @pytest.mark.parametrize("name", SMOOTH)
-def test_smooth_friction_runs_match_the_reference_to_1e_8_rad(name, robot_fmu2):
-    result, reference = run_trace(name, robot_fmu2)
+def test_smooth_friction_runs_match_the_reference_to_1e_8_rad(name, path, robot_fmu2):
+    result, reference = run_trace(name, robot_fmu2, path)
     tolerances = {s: (1e-8 if ".q" in s else 1e-6) for s in reference.dtype.names[1:]}
     tolerances |= {"ctrl.tau1": 1e-5, "ctrl.tau2": 1e-5}
     cmp = compare_traces(result, reference, abs_tol=tolerances)
@@ -90,11 +93,12 @@ def test_smooth_friction_runs_match_the_reference_to_1e_8_rad(name, robot_fmu2):
     assert not cmp.not_compared
 
 
+@pytest.mark.parametrize("path", ["generic", "fast"])
 @pytest.mark.parametrize("name", SIGN)
-def test_sign_friction_runs_stay_within_the_tube(name, robot_fmu2):
+def test_sign_friction_runs_stay_within_the_tube(name, path, robot_fmu2):
     """Stick-slip: the FMU's located events and held slip modes against the script's
     Filippov solution; within the cross-check tube, and in fact to 1e-8 rad."""
-    result, reference = run_trace(name, robot_fmu2)
+    result, reference = run_trace(name, robot_fmu2, path)
     cmp = compare_traces(result, reference, signals=STATES, abs_tol=1.0, tube=True)
     assert cmp.passed, cmp.format_report()
     strict = compare_traces(result, reference, signals=["robot.q1", "robot.q2"], abs_tol=1e-8)
