@@ -202,6 +202,15 @@ def _execute(config: RunConfig, system: System, plan: LoopPlan, sinks: _Sinks) -
     return outcome
 
 
+def _offender(row: np.ndarray, names: list[str], bound: float) -> str:
+    """The first recorded signal of the last row that is not finite or beyond the bound."""
+    for name, value in zip(names, row.tolist()):
+        if not -bound <= value <= bound:
+            what = "is not finite" if not np.isfinite(value) else f"exceeds the bound {bound:g}"
+            return f"{name} = {value!r} {what}"
+    return "a signal the run does not record left its bound"
+
+
 def _steps(config, system, plan, sinks, stop_reason):  # noqa: ANN001, ANN202
     """Initialise, then run chunks and hand their rows to the observers."""
     for slave in system.slaves.values():
@@ -222,7 +231,9 @@ def _steps(config, system, plan, sinks, stop_reason):  # noqa: ANN001, ANN202
         if code == loop.TERMINATE:
             return "failed", f"FMU {plan.robot!r} asked to terminate at t = {t:.9g} s", t, k
         if code == loop.DIVERGED:
-            return "diverged", f"diverged at t = {t:.9g} s", t, k
+            last = run.rows[n_rows - 1, 1:] if n_rows else np.zeros(0)
+            culprit = _offender(last, system.column_names(), config.divergence_bound)
+            return "diverged", f"diverged at t = {t:.9g} s: {culprit}", t, k
     if stop_reason:
         return "interrupted", f"interrupted by {stop_reason[0]} at t = {t:.9g} s", t, k
     return "completed", "", t, k
