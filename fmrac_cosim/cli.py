@@ -22,8 +22,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     report = run_config(config, Path(args.output), path=args.path)
     outcome = report.outcome
     if not outcome.ok:
+        kept = outcome.last_recorded if outcome.last_recorded is not None else outcome.end_time
         print(
-            f"error: {config.name}: {outcome.message}; results up to t = {outcome.end_time:.9g} s "
+            f"error: {config.name}: {outcome.message}; results up to t = {kept:.9g} s "
             f"kept in {report.csv}",
             file=sys.stderr,
         )
