@@ -379,6 +379,7 @@ def _solver(spec: dict[str, Any], key: str) -> SolverConfig:
     return SolverConfig(
         method=spec.get("method", defaults.method),
         substeps=int(spec.get("substeps", defaults.substeps)),
+        compiled=bool(spec.get("compiled", defaults.compiled)),
         **tolerances,
     )
 

@@ -71,6 +71,8 @@ class Execution:
         self.info = info
         self._stop_reason: str | None = None
         self._columns = system.column_positions()
+        self._row = np.zeros(len(self._columns))
+        self._scatter = _scatter_plan(self._columns)
 
     def run(self) -> RunOutcome:
         """Run to the stop time (or the first failure); never raises a FmracError."""
@@ -157,9 +159,14 @@ class Execution:
     def _check(self, t: float) -> None:
         bound = self.bound
         for values in self.system.values:
-            # plain floats: cheaper than numpy for a few values; NaN fails every comparison
-            if not all(-bound <= v <= bound for v in values.tolist()):
-                raise DivergenceError(f"diverged at t = {t:.9g} s: {self._offender(bound)}", time=t)
+            if len(values):
+                # plain floats are cheaper than numpy for a few values; a NaN or an infinity
+                # makes the sum NaN or infinite, so one comparison catches both
+                v = values.tolist()
+                total = sum(v)
+                if total != total or abs(total) == math.inf or max(map(abs, v)) > bound:
+                    message = f"diverged at t = {t:.9g} s: {self._offender(bound)}"
+                    raise DivergenceError(message, time=t)
 
     def _offender(self, bound: float) -> str:
         for i, name in enumerate(self.system.names):
@@ -176,9 +183,11 @@ class Execution:
             self._record(t)
 
     def _record(self, t: float) -> None:
+        """Hand the recorded columns at ``t`` to the observers (one reused row buffer)."""
         self._recorded_time = t
-        values = self.system.values
-        row = np.array([values[i][p] for i, p in self._columns], dtype=float)
+        row, values = self._row, self.system.values
+        for i, columns, positions in self._scatter:
+            row[columns] = values[i][positions]
         for obs in self.observers:
             obs.record(t, row)
 
@@ -188,6 +197,18 @@ class Execution:
 
     def _request_stop(self, reason: str) -> None:
         self._stop_reason = reason
+
+
+def _scatter_plan(columns: list[tuple[int, int]]) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    """Per slave: (slave, row columns, positions in its value vector) of the recorded columns."""
+    plan: dict[int, tuple[list[int], list[int]]] = {}
+    for j, (i, p) in enumerate(columns):
+        cols, pos = plan.setdefault(i, ([], []))
+        cols.append(j)
+        pos.append(p)
+    return [
+        (i, np.array(c, dtype=np.intp), np.array(p, dtype=np.intp)) for i, (c, p) in plan.items()
+    ]
 
 
 class _signals_handled:

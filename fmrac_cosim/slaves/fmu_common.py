@@ -44,6 +44,7 @@ class FmuSlave(Slave):
         self._index = {v.name: i for i, v in enumerate(self._md_vars)}
         self._pending: dict[str, Any] = dict(start_values or {})
         self._buffers: dict[bytes, tuple[Any, Any, np.ndarray, int]] = {}
+        self._hot: dict[int, tuple[np.ndarray, Any]] = {}
         self._initialized = False
         self.start_time = self.stop_time = 0.0
 
@@ -86,23 +87,30 @@ class FmuSlave(Slave):
         self._pending.clear()
 
     def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
-        vrs, buf, view, n = self._buffer_for(handles)
-        if vrs is None:  # not all Float64: the typed path
-            buf.set(values)
+        hot = self._hot_call(handles)
+        if hot is None:  # not all Float64: the typed path
+            self._buffer_for(handles)[1].set(values)
             return
-        view[:] = values
-        self.instance.check(
-            self._set_real(self._component, vrs, n, buf, *self._tail(n)), "set inputs"
-        )
+        hot[0][:] = values
+        self.instance.check(self._set_real(*hot[1]), "set inputs")
 
     def get_outputs(self, handles: np.ndarray) -> np.ndarray:
+        hot = self._hot_call(handles)
+        if hot is None:
+            return self._buffer_for(handles)[1].get()
+        self.instance.check(self._get_real(*hot[1]), "get outputs")
+        return hot[0].copy()
+
+    def _hot_call(self, handles: np.ndarray) -> tuple[np.ndarray, tuple] | None:
+        """(value view, get/set argument tuple) for Float64 handles, cached by identity: the
+        master passes the same handle arrays every step."""
+        hit = self._hot.get(id(handles))
+        if hit is not None and hit[0] is handles:
+            return hit[1]
         vrs, buf, view, n = self._buffer_for(handles)
-        if vrs is None:
-            return buf.get()
-        self.instance.check(
-            self._get_real(self._component, vrs, n, buf, *self._tail(n)), "get outputs"
-        )
-        return view.copy()
+        hot = None if vrs is None else (view, (self._component, vrs, n, buf, *self._tail(n)))
+        self._hot[id(handles)] = (handles, hot)
+        return hot
 
     def _buffer_for(self, handles: np.ndarray) -> tuple[Any, Any, np.ndarray, int]:
         key = handles.tobytes()

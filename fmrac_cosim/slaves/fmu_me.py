@@ -78,8 +78,7 @@ class ModelExchangeSlave(FmuSlave):
 
     def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
         """Real inputs directly; a changed discrete (Integer/Boolean) input in event mode."""
-        vrs = self._buffer_for(handles)[0]
-        if vrs is not None or self.model is None:
+        if self.model is None or self._hot_call(handles) is not None:
             super().set_inputs(handles, values)
             return
         key = handles.tobytes()

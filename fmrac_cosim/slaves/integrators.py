@@ -29,7 +29,8 @@ class Integrator(Protocol):
 def make_integrator(model: MeModel, solver: SolverConfig) -> Integrator:
     """The integrator the solver configuration names."""
     if solver.method == "rk4":
-        return Rk4(model, solver.substeps, solver.event_tolerance)
+        compiled = _compiled_rk4(model, solver)
+        return compiled or Rk4(model, solver.substeps, solver.event_tolerance)
     if solver.method == "cvode":
         from .cvode import CvodeIntegrator
 
@@ -37,6 +38,17 @@ def make_integrator(model: MeModel, solver: SolverConfig) -> Integrator:
     from .scipy_integrator import ScipyIntegrator
 
     return ScipyIntegrator(model, solver)
+
+
+def _compiled_rk4(model: MeModel, solver: SolverConfig) -> Integrator | None:
+    """The compiled RK4 for an FMI 2 FMU when numba is there (same results, much cheaper)."""
+    if model.instance.fmi_version != 2 or not solver.compiled:
+        return None
+    try:
+        from .compiled_rk4 import CompiledRk4
+    except ImportError:
+        return None
+    return CompiledRk4(model, solver.substeps, solver.event_tolerance)
 
 
 def crossed(z_old: np.ndarray, z_new: np.ndarray) -> bool:

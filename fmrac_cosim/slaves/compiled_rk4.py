@@ -1,0 +1,70 @@
+"""RK4 with events for FMI 2 ME FMUs, compiled: the fast path's integrator in the generic path.
+
+:func:`fmrac_cosim.fast.loop.robot_advance` is :class:`~.integrators.Rk4` call for call (the
+same steps, event location and event iteration, so the same numbers), but it calls the FMU's
+C functions by address from numba-compiled code: one call per communication step instead of
+some twenty ctypes calls and a dozen numpy operations. Used when numba is installed and the
+FMU is FMI 2; otherwise the Python :class:`~.integrators.Rk4` runs.
+"""
+
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+
+from ..fast import loop
+from ..fast.ffi import FMI2_FUNCTIONS, function_table
+from .me_model import MeModel
+
+
+class CompiledRk4:
+    """``advance(t0, t1)`` like :class:`~.integrators.Rk4`, in compiled code."""
+
+    def __init__(self, model: MeModel, substeps: int, event_tolerance: float) -> None:
+        inst = model.instance
+        self.m, self.substeps, self.tol = model, substeps, event_tolerance
+        self._f = function_table(inst.raw, inst.component)
+        self._rs = np.array(
+            [np.nan, event_tolerance, substeps, float(model.needs_completed_step), 0, 0, 0, 0]
+        )
+        self._w = np.zeros((9, model.nx))
+        self._zw = np.zeros((3, model.nz))
+        # the model's state and indicator buffers become rows 0 of the compiled work arrays,
+        # so nothing is copied per step (the model's other calls keep working on them)
+        self._w[0], self._zw[0] = model.x, model.z
+        model.x_c, model.x = _alias(self._w[0])
+        model.z_c, model.z = _alias(self._zw[0])
+        info = np.zeros(4)
+        self._ev = (info.view(np.int32), info, np.zeros(2, dtype=np.int32))
+
+    @property
+    def n_events(self) -> int:
+        return int(self._rs[loop.S_EVENTS])
+
+    @property
+    def description(self) -> dict[str, object]:
+        return {
+            "method": "rk4",
+            "substeps": self.substeps,
+            "event_tolerance": self.tol,
+            "compiled": True,
+        }
+
+    def advance(self, t0: float, t1: float) -> bool:
+        m, rs = self.m, self._rs
+        # the model may have had an event iteration of its own (discrete inputs)
+        rs[loop.S_TE] = np.nan if m.next_time_event is None else m.next_time_event
+        code = loop.robot_advance(self._f, rs, self._w, self._zw, self._ev, t0, t1)
+        m.next_time_event = None if np.isnan(rs[loop.S_TE]) else float(rs[loop.S_TE])
+        m.instance.time = t1
+        if code == loop.FMI_ERROR:
+            m.instance.check(int(rs[loop.S_STATUS]), FMI2_FUNCTIONS[int(rs[loop.S_FN]) - 1])
+        return code == loop.TERMINATE
+
+
+def _alias(row: np.ndarray) -> tuple[ctypes.Array, np.ndarray]:
+    """A ctypes double array over ``row``'s memory, and ``row`` itself."""
+    return (ctypes.c_double * max(row.size, 1)).from_buffer(row) if row.size else (
+        ctypes.c_double * 1
+    )(), row
