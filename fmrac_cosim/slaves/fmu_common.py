@@ -48,6 +48,14 @@ class FmuSlave(Slave):
         self._initialized = False
         self.start_time = self.stop_time = 0.0
 
+    def setup(self, start_time: float, stop_time: float) -> None:
+        """Instantiate and apply the start values (ME and CS alike)."""
+        self.start_time, self.stop_time = start_time, stop_time
+        assert self.instance is not None
+        self.instance.instantiate()
+        self._apply_start_values()
+        self._bind_real_access()
+
     # -- names ----------------------------------------------------------------------------------
     @property
     def variables(self) -> Sequence[Variable]:

@@ -11,13 +11,6 @@ class CoSimulationSlave(FmuSlave):
     kind = "co_simulation"
     solver_ignored = False  # the config gave a solver, but the FMU integrates itself
 
-    def setup(self, start_time: float, stop_time: float) -> None:
-        self.start_time, self.stop_time = start_time, stop_time
-        assert self.instance is not None
-        self.instance.instantiate()
-        self._apply_start_values()
-        self._bind_real_access()
-
     def start_simulation(self) -> None:
         assert self.instance is not None
         self.instance.enter_initialization(self.start_time, self.stop_time, None)

@@ -33,13 +33,6 @@ class ModelExchangeSlave(FmuSlave):
         self.integrator: Integrator | None = None
         self._last_typed: dict[bytes, np.ndarray] = {}
 
-    def setup(self, start_time: float, stop_time: float) -> None:
-        self.start_time, self.stop_time = start_time, stop_time
-        assert self.instance is not None
-        self.instance.instantiate()
-        self._apply_start_values()
-        self._bind_real_access()
-
     def start_simulation(self) -> None:
         inst = self.instance
         assert inst is not None
