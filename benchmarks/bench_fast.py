@@ -72,7 +72,7 @@ def measure(config: RunConfig, tmp: Path, repeats: int, slow_repeats: int) -> li
         return Path(report.csv)
 
     def generic(out: Path) -> Path:
-        report = run_config(config, out, progress=False)
+        report = run_config(config, out, progress=False, path="generic")
         assert report.outcome.ok, report.outcome.message
         return Path(report.csv)
 

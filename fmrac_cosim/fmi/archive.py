@@ -39,6 +39,11 @@ def read_description(path: Path) -> ModelDescription:
     with zipfile.ZipFile(path) as zf:
         if "modelDescription.xml" not in zf.namelist():
             raise FmuError(f"{path}: not an FMU (no modelDescription.xml in the archive)")
+        unsafe = next((n for n in zf.namelist() if _escapes(n)), None)
+        if unsafe is not None:
+            raise FmuError(
+                f"{path}: archive entry {unsafe!r} would extract outside the FMU's folder"
+            )
     try:
         return fmpy.read_model_description(str(path), validate=False)
     except Exception as exc:  # fmpy raises bare Exceptions for malformed XML
@@ -55,6 +60,12 @@ def open_fmu(path: Path) -> FmuArchive:
         shutil.rmtree(unzip_dir, ignore_errors=True)
         raise FmuError(f"{path}: cannot extract the archive ({_first_line(exc)})") from exc
     return FmuArchive(path=path, model_description=description, unzip_dir=unzip_dir)
+
+
+def _escapes(name: str) -> bool:
+    """True for an entry name that is absolute, has a drive or goes up with ``..``."""
+    parts = name.replace("\\", "/").split("/")
+    return name.startswith(("/", "\\")) or ":" in parts[0] or ".." in parts
 
 
 def _first_line(exc: BaseException) -> str:

@@ -100,13 +100,13 @@ class FmuSlave(Slave):
             self._buffer_for(handles)[1].set(values)
             return
         hot[0][:] = values
-        self.instance.check(self._set_real(*hot[1]), "set inputs")
+        self.instance.check(self._set_real(*hot[1]), self._set_real_name)
 
     def get_outputs(self, handles: np.ndarray) -> np.ndarray:
         hot = self._hot_call(handles)
         if hot is None:
             return self._buffer_for(handles)[1].get()
-        self.instance.check(self._get_real(*hot[1]), "get outputs")
+        self.instance.check(self._get_real(*hot[1]), self._get_real_name)
         return hot[0].copy()
 
     def _hot_call(self, handles: np.ndarray) -> tuple[np.ndarray, tuple] | None:
@@ -160,8 +160,10 @@ class FmuSlave(Slave):
         assert self.instance is not None
         v = self.instance.fmi_version
         self._component = self.instance.component
-        self._get_real = self.instance.raw("fmi2GetReal" if v == 2 else "fmi3GetFloat64")
-        self._set_real = self.instance.raw("fmi2SetReal" if v == 2 else "fmi3SetFloat64")
+        self._get_real_name = "fmi2GetReal" if v == 2 else "fmi3GetFloat64"
+        self._set_real_name = "fmi2SetReal" if v == 2 else "fmi3SetFloat64"
+        self._get_real = self.instance.raw(self._get_real_name)
+        self._set_real = self.instance.raw(self._set_real_name)
         self._tail = (lambda n: ()) if v == 2 else (lambda n: (n,))
 
     # -- cleanup --------------------------------------------------------------------------------
