@@ -35,9 +35,10 @@ def _max_difference(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> float
 )
 def test_fast_and_generic_paths_agree(tmp_path: Path, config: str, coulomb: int) -> None:
     cfg = load_config(CONFIGS / config, [*SHORT, f"robot.coulomb={coulomb}"])
-    generic = run_config(cfg, tmp_path / "generic", progress=False)
+    generic = run_config(cfg, tmp_path / "generic", progress=False, path="generic")
     fast = run_fast(cfg, tmp_path / "fast", progress=False)
     assert generic.outcome.ok and fast.outcome.ok, fast.outcome.message
+    assert generic.path == "generic" and "path: generic" in Path(generic.metadata).read_text()
     assert fast.path == "fast" and fast.n_events >= 1  # the payload's time event at least
     assert fast.outcome.steps_done == generic.outcome.steps_done == cfg.n_steps
     np.testing.assert_array_equal(fast.result.time, generic.result.time)
@@ -53,9 +54,11 @@ def test_fast_and_generic_paths_agree(tmp_path: Path, config: str, coulomb: int)
 
 def test_divergence_is_reported_like_the_generic_path(tmp_path: Path) -> None:
     cfg = load_config(CONFIGS / "payload_fmrac.yaml", ["stop_time=0.5", "divergence_bound=1.0"])
-    generic = run_config(cfg, None, progress=False)
+    generic = run_config(cfg, None, progress=False, path="generic")
     fast = run_fast(cfg, None, progress=False)
+    assert generic.path == "generic" and fast.path == "fast"
     assert generic.outcome.status == fast.outcome.status == "diverged"
+    assert generic.outcome.message == fast.outcome.message  # the same time and signal
     assert fast.outcome.end_time == pytest.approx(generic.outcome.end_time, abs=cfg.step_size)
 
 
