@@ -82,6 +82,7 @@ class _Sinks:
             self.others.append(MetadataWriter(self.meta_path))
         self.chunks: list[np.ndarray] = []
         self.n_events = 0
+        self.last_time: float | None = None  # of the last row written
 
     def started(self, info: RunInfo) -> None:
         if self.csv is not None:
@@ -93,6 +94,7 @@ class _Sinks:
         if not len(rows):
             return
         self.chunks.append(rows.copy())
+        self.last_time = float(rows[-1, 0])
         if self.csv is not None:
             self.csv.write(rows)
         for row in rows:
@@ -197,7 +199,8 @@ def _execute(config: RunConfig, system: System, plan: LoopPlan, sinks: _Sinks) -
         for slave in system.slaves.values():
             with suppress(Exception):
                 slave.end_simulation()
-    outcome = RunOutcome(status, t, message, wallclock.perf_counter() - started, k)
+    wall = wallclock.perf_counter() - started
+    outcome = RunOutcome(status, t, message, wall, k, sinks.last_time)
     sinks.finished(outcome)
     return outcome
 

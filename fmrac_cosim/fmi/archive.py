@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import shutil
 import tempfile
+import weakref
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,12 +23,16 @@ class FmuArchive:
     model_description: ModelDescription
     unzip_dir: Path
 
+    def __post_init__(self) -> None:
+        # removes the folder on close(), or when a forgotten archive is collected or at exit
+        self._remove = weakref.finalize(self, shutil.rmtree, self.unzip_dir, ignore_errors=True)
+
     @property
     def fmi_version(self) -> int:
         return int(self.model_description.fmiVersion.split(".")[0])
 
     def close(self) -> None:
-        shutil.rmtree(self.unzip_dir, ignore_errors=True)
+        self._remove()
 
 
 def read_description(path: Path) -> ModelDescription:

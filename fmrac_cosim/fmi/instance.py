@@ -52,11 +52,21 @@ class FmuInstance:
         return load_library(self.archive.path, self.archive.unzip_dir, md, self.kind, self.name)
 
     def instantiate(self) -> None:
-        with self._guard("instantiate"):
-            if self.fmi_version == 2:
-                self._fmu.instantiate(callbacks=self.log.fmi2_callbacks())
-            else:
-                self._fmu.instantiate(logMessage=self.log.fmi3_logger())
+        if self.fmi_version == 2:
+            function = "fmi2Instantiate"
+        else:
+            me = self.kind == "model_exchange"
+            function = "fmi3InstantiateModelExchange" if me else "fmi3InstantiateCoSimulation"
+        with self._guard(function):
+            try:
+                if self.fmi_version == 2:
+                    self._fmu.instantiate(callbacks=self.log.fmi2_callbacks())
+                else:
+                    self._fmu.instantiate(logMessage=self.log.fmi3_logger())
+            except FMICallException:
+                raise
+            except Exception as exc:  # fmpy: "Failed to instantiate model" for a NULL instance
+                raise self._error(function, None, "NULL") from exc
         self._instantiated = True
 
     def enter_initialization(self, start: float, stop: float, tolerance: float | None) -> None:

@@ -9,6 +9,7 @@ a run of the chosen interface always needs must exist.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -94,6 +95,7 @@ def load_library(path: Path, unzip_dir: Path, md: Any, kind: str, name: str) -> 
         raise FmuError(f"{path}: FMI {md.fmiVersion} is not supported")
     check_binary(path, unzip_dir, version, interface.modelIdentifier)
     token = md.guid if version == 2 else md.instantiationToken
+    cwd = os.getcwd()
     try:
         fmu = cls(
             guid=token,
@@ -102,6 +104,7 @@ def load_library(path: Path, unzip_dir: Path, md: Any, kind: str, name: str) -> 
             instanceName=name,
         )
     except Exception as exc:  # fmpy raises bare Exceptions for libraries that do not load
+        os.chdir(cwd)  # and leaves the process in the binary's folder, which is deleted next
         raise FmuError(f"{path}: cannot load the FMU's binary ({exc})") from exc
     lacking = [f for f in REQUIRED[(version, kind)] if f in fmu.missing_functions]
     if lacking:

@@ -96,7 +96,12 @@ class Execution:
             finally:
                 self._end_slaves()
         outcome = RunOutcome(
-            status, t, message, wallclock.perf_counter() - started, self._steps_done
+            status,
+            t,
+            message,
+            wallclock.perf_counter() - started,
+            self._steps_done,
+            self._recorded_time,
         )
         for obs in self.observers:
             obs.finished(outcome)
