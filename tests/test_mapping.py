@@ -97,7 +97,9 @@ def test_a_transformation_covers_a_unit(robot_fmu2: Path) -> None:
     """A linear map without a unit leaves our side's unit open; with one, it is checked."""
     a = {"fmu": str(robot_fmu2), "map": {"angle": {"name": "q1", "scale": DEG}}}
     b = {"fmu": str(robot_fmu2)}
-    build_system(config_from_dict(document({"a": a, "b": b}, [("a.angle", "b.tau1")])))
+    system = build_system(config_from_dict(document({"a": a, "b": b}, [("a.angle", "b.tau1")])))
+    for slave in system.slaves.values():  # a scale covers the unit: it builds
+        slave.end_simulation()
     a["map"]["angle"]["unit"] = "deg"
     message = config_error(document({"a": a, "b": b}, [("a.angle", "b.tau1")]))
     assert message.startswith("connections[0]: unit mismatch: a.angle is in 'deg', b.tau1 in")
