@@ -82,26 +82,40 @@ def _cmd_compile(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_compare(args: argparse.Namespace) -> int:
-    from .analysis.compare import compare_traces, load_trace
+def _trace(path: str):  # noqa: ANN202 - a structured array
+    """A result/reference CSV, or a one-line usage error naming the file."""
+    from .analysis.compare import load_trace
 
-    comparison = compare_traces(
-        load_trace(Path(args.result)),
-        load_trace(Path(args.reference)),
-        abs_tol=args.abs_tol,
-        rel_tol=args.rel_tol,
-    )
+    try:
+        return load_trace(Path(path))
+    except FileNotFoundError:
+        raise ConfigError(path, "", "file not found") from None
+    except (OSError, ValueError, IndexError) as exc:
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise ConfigError(path, "", f"not a result CSV (time, then signals): {first}") from None
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .analysis.compare import compare_traces
+
+    result, reference = _trace(args.result), _trace(args.reference)
+    try:
+        comparison = compare_traces(result, reference, abs_tol=args.abs_tol, rel_tol=args.rel_tol)
+    except ValueError as exc:
+        raise ConfigError(f"{args.result} vs {args.reference}", "", str(exc)) from None
     print(comparison.format_report())
     return 0 if comparison.passed else 1
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from .analysis.compare import load_trace
     from .analysis.plots import plot_result
 
-    source = Path(args.result)
-    target = Path(args.output) if args.output else source.with_suffix(".png")
-    print(plot_result(load_trace(source), target, args.signals or None))
+    data = _trace(args.result)
+    target = Path(args.output) if args.output else Path(args.result).with_suffix(".png")
+    unknown = [n for n in args.signals or () if n not in data.dtype.names]
+    if unknown:
+        raise ConfigError(args.result, "--signals", f"no column {unknown[0]!r}")
+    print(plot_result(data, target, args.signals or None))
     return 0
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -161,3 +162,36 @@ def test_run_records_which_path_ran_and_fast_can_be_required(tmp_path, capsys):
     assert main(["run", str(write(tmp_path)), "-o", str(tmp_path), "--path", "fast"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: ") and len(err.splitlines()) == 1
+
+
+REFERENCE = Path(__file__).parent / "reference" / "rac_tracking_tanh.csv"
+
+
+def test_compare_passes_on_itself_and_fails_on_a_perturbed_copy(tmp_path, capsys):
+    assert main(["compare", str(REFERENCE), str(REFERENCE)]) == 0
+    assert "PASSED: 10/10 signals" in capsys.readouterr().out
+    data = read_csv(str(REFERENCE))
+    data["robot.q1"] += 1e-3
+    perturbed = tmp_path / "perturbed.csv"
+    names = data.dtype.names
+    rows = [",".join(names)] + [",".join(repr(float(v)) for v in row) for row in data]
+    perturbed.write_text("\n".join(rows) + "\n")
+    args = ["compare", str(perturbed), str(REFERENCE), "--abs-tol", "1e-6", "--rel-tol", "0"]
+    assert main(args) == 1
+    report = capsys.readouterr().out
+    assert "robot.q1" in report and "FAILED" in report
+
+
+def test_compare_and_plot_name_a_missing_file_in_one_line(tmp_path, capsys):
+    assert main(["compare", str(tmp_path / "nope.csv"), str(REFERENCE)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"error: {tmp_path / 'nope.csv'}: file not found"
+    assert main(["plot", str(tmp_path / "nope.csv")]) == 2
+    assert "file not found" in capsys.readouterr().err
+
+
+def test_plot_writes_a_png(tmp_path):
+    target = tmp_path / "fig.png"
+    assert main(["plot", str(REFERENCE), "-o", str(target), "--signals", "robot.q1"]) == 0
+    assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert main(["plot", str(REFERENCE), "-o", str(target), "--signals", "robot.q9"]) == 2
