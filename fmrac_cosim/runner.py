@@ -10,7 +10,7 @@ from .config.model import ComponentConfig, RunConfig, VariableRef
 from .errors import ConfigError, FmracError
 from .master.algorithm import make_algorithm
 from .master.execution import Action, Execution, TimeGrid
-from .master.system import System, _did_you_mean
+from .master.system import System, did_you_mean
 from .observers import (
     CsvWriter,
     MetadataWriter,
@@ -47,7 +47,7 @@ def create_slave(component: ComponentConfig, source: Path | None) -> Slave:
         raise ConfigError(
             source,
             f"{key}.parameters.{exc.args[0]}",
-            f"unknown parameter{_did_you_mean(str(exc.args[0]), known)}",
+            f"unknown parameter{did_you_mean(str(exc.args[0]), known)}",
         ) from None
     except (ValueError, TypeError) as exc:
         raise ConfigError(source, f"{key}.parameters", str(exc)) from None
@@ -98,7 +98,7 @@ def scenario_actions(config: RunConfig, system: System) -> list[Action]:
             names = [v.name for v in system.slaves[ref.component].variables]
             if ref.variable not in names:
                 raise ConfigError(
-                    config.source, key, f"unknown variable{_did_you_mean(ref.variable, names)}"
+                    config.source, key, f"unknown variable{did_you_mean(ref.variable, names)}"
                 )
             actions.append(Action(k, ref.component, ref.variable, value))
     return actions

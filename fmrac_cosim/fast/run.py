@@ -18,7 +18,7 @@ import numpy as np
 
 from ..config.model import RunConfig
 from ..errors import FmracError
-from ..master.execution import _signals_handled
+from ..master.execution import signals_handled
 from ..master.system import System
 from ..observers import MetadataWriter, Observer, ProgressBar, RunInfo, RunOutcome, RunResult
 from ..runner import RunReport, build_system
@@ -191,7 +191,7 @@ def _execute(config: RunConfig, system: System, plan: LoopPlan, sinks: _Sinks) -
     started, t, k = wallclock.perf_counter(), config.start_time, 0
     stop_reason: list[str] = []
     try:
-        with _signals_handled(stop_reason.append):
+        with signals_handled(stop_reason.append):
             status, message, t, k = _steps(config, system, plan, sinks, stop_reason)
     except FmracError as exc:
         status, message = "failed", str(exc)

@@ -77,7 +77,7 @@ class Execution:
     def run(self) -> RunOutcome:
         """Run to the stop time (or the first failure); never raises a FmracError."""
         started, k, t = wallclock.perf_counter(), 0, self.grid.start
-        with _signals_handled(self._request_stop):
+        with signals_handled(self._request_stop):
             try:
                 self._initialize()
                 k, t = self._loop()
@@ -216,7 +216,7 @@ def _scatter_plan(columns: list[tuple[int, int]]) -> list[tuple[int, np.ndarray,
     ]
 
 
-class _signals_handled:
+class signals_handled:
     """Turn SIGINT/SIGTERM into a stop request for the duration of a run (main thread only)."""
 
     def __init__(self, request_stop: Callable[[str], None]) -> None:
