@@ -1,6 +1,6 @@
 """Sweep throughput on dask.distributed: 2 workers against 1, and the per-run cost of dask.
 
-A payload-mass sweep of FMRAC + reference model + the two-link robot at 10 kHz (the robot FMU,
+A payload-mass sweep of FMRAC + reference model + the two-link robot at 20 kHz (the robot FMU,
 or with ``--plant python`` a numpy RK4 model of the same equations), each run ~1-2 s of CPU.
 Prints medians over ``--repeats`` of
 - runs per second with a LocalCluster of 1 and of 2 single-threaded worker processes (started
@@ -75,7 +75,7 @@ class PyRobot(PythonSlave):
 
 
 def write_config(folder: Path, plant: str, stop_time: float, masses: Sequence[float]) -> Path:
-    """A payload-mass sweep config (10 kHz, the paper's gains A, delta 0.1) in ``folder``."""
+    """A payload-mass sweep config (20 kHz, the paper's gains A, delta 0.1) in ``folder``."""
     if plant == "fmu":
         from fmrac_cosim.build import ensure_fmu
 
@@ -86,7 +86,7 @@ def write_config(folder: Path, plant: str, stop_time: float, masses: Sequence[fl
     document = {
         "name": "bench",
         "stop_time": stop_time,
-        "step_size": 1e-4,
+        "step_size": 5e-5,  # 1e-4 diverges after ~3.6 s (configs/sweeps/stability_fmrac.yaml)
         "output_interval": 1e-3,
         "divergence_bound": 1e6,
         "algorithm": {"type": "gauss_seidel", "order": ["ctrl", "robot", "reference"]},
@@ -158,14 +158,20 @@ def on_local_clusters(heavy: list[RunTask], tiny: list[RunTask], repeats: int) -
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--plant", choices=["auto", "fmu", "python"], default="auto")
-    parser.add_argument("--runs", type=int, default=8, help="runs per campaign (default 8)")
+    parser.add_argument("--runs", type=int, default=16, help="runs per campaign (default 16)")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--quick", action="store_true", help="short runs, 1 repeat")
+    parser.add_argument(
+        "--stop",
+        type=float,
+        default=30.0,
+        help="simulated seconds per run (default 30: about 1 s of work per run on the fast path)",
+    )
     args = parser.parse_args(argv)
     plant = args.plant
     if plant == "auto":
         plant = "fmu" if _fmu_available() else "python"
-    stop, repeats = (0.25, 1) if args.quick else (0.8, args.repeats)
+    stop, repeats = (0.25, 1) if args.quick else (args.stop, args.repeats)
     load = os.getloadavg()[0]  # other processes on the machine skew the ratio
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
@@ -185,7 +191,7 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 def report(plant: str, stop: float, f: dict[str, float], statuses: dict[str, int]) -> None:
     n, n_tiny = f["runs"], f["tiny_runs"]
-    print(f"plant: {plant}; {n} runs of {stop:g} s at 10 kHz, ~{f['loop'] / n:.2f} s each")
+    print(f"plant: {plant}; {n} runs of {stop:g} s at 20 kHz, ~{f['loop'] / n:.2f} s each")
     print(f"outcomes: {statuses}; medians of the repeats")
     print(f"LocalCluster startup: {f['startup1']:.2f} s (1 worker), {f['startup2']:.2f} s (2)")
     print(f"plain loop, this process: {n / f['loop']:.3f} runs/s ({f['loop']:.2f} s)")
