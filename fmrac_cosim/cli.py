@@ -48,8 +48,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     try:
         scenario_actions(config, system)
     finally:
-        for slave in system.slaves.values():
-            slave.end_simulation()
+        system.end_all()
     print(
         f"{args.config}: valid ({len(config.components)} components, "
         f"{len(config.connections)} connections, {config.n_steps} steps)"

@@ -10,7 +10,7 @@ from .config.model import ComponentConfig, RunConfig, VariableRef
 from .errors import ConfigError, FmracError
 from .master.algorithm import make_algorithm
 from .master.execution import Action, Execution, TimeGrid
-from .master.system import System, did_you_mean
+from .master.system import System, did_you_mean, end_slaves
 from .observers import (
     CsvWriter,
     MetadataWriter,
@@ -66,8 +66,7 @@ def build_system(config: RunConfig) -> System:
         system.resolve(connections, recorded)
         return system
     except BaseException:
-        for slave in slaves.values():
-            slave.end_simulation()
+        end_slaves(slaves.values())
         raise
 
 
@@ -108,6 +107,23 @@ def _first_step_at(config: RunConfig, t: float) -> int:
     ratio = (t - config.start_time) / config.step_size
     k = round(ratio)
     return k if abs(ratio - k) <= 1e-9 * max(1.0, abs(ratio)) else int(ratio) + 1
+
+
+def run_info(config: RunConfig, system: System, coupling: dict[str, object]) -> RunInfo:
+    """What observers are told at the start; ``coupling`` gets the connections added."""
+    connections = [f"{c.source} -> {c.target}" for c in config.connections]
+    return RunInfo(
+        name=config.name,
+        columns=system.column_names(),
+        start_time=config.start_time,
+        stop_time=config.stop_time,
+        step_size=config.step_size,
+        output_interval=config.output_interval,
+        n_steps=config.n_steps,
+        config=config.raw,
+        coupling={**coupling, "connections": connections},
+        components={n: s.description for n, s in system.slaves.items()},
+    )
 
 
 @dataclass
@@ -184,8 +200,7 @@ def _run_generic(
         order = list(config.algorithm.order) or list(config.components)
         algorithm = make_algorithm(config.algorithm.type, system, order)
     except FmracError:
-        for slave in system.slaves.values():
-            slave.end_simulation()
+        system.end_all()
         raise
     recorder = Recorder()
     observers: list[Observer] = [recorder, *extra_observers, ProgressBar(progress)]
@@ -193,22 +208,7 @@ def _run_generic(
     if outdir is not None:
         csv, meta = Path(outdir) / f"{config.name}.csv", Path(outdir) / f"{config.name}.meta.yaml"
         observers += [CsvWriter(csv), MetadataWriter(meta)]
-    info = RunInfo(
-        name=config.name,
-        columns=system.column_names(),
-        start_time=config.start_time,
-        stop_time=config.stop_time,
-        step_size=config.step_size,
-        output_interval=config.output_interval,
-        n_steps=config.n_steps,
-        config=config.raw,
-        coupling={
-            "path": "generic",
-            **algorithm.description,
-            "connections": [f"{c.source} -> {c.target}" for c in config.connections],
-        },
-        components={n: s.description for n, s in system.slaves.items()},
-    )
+    info = run_info(config, system, {"path": "generic", **algorithm.description})
     grid = TimeGrid(
         config.start_time, config.stop_time, config.step_size, config.n_steps, config.output_every
     )

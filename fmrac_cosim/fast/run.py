@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import time as wallclock
 from collections.abc import Sequence
-from contextlib import suppress
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,7 +20,7 @@ from ..errors import FmracError
 from ..master.execution import signals_handled
 from ..master.system import System
 from ..observers import MetadataWriter, Observer, ProgressBar, RunInfo, RunOutcome, RunResult
-from ..runner import RunReport, build_system
+from ..runner import RunReport, build_system, run_info
 from . import loop
 from .csvfmt import ChunkCsv
 from .ffi import FMI2_FUNCTIONS, function_table
@@ -56,8 +55,7 @@ def run_fast(
     try:
         plan = make_plan(config, system)
     except BaseException:
-        for slave in system.slaves.values():
-            slave.end_simulation()
+        system.end_all()
         raise
     sinks = _Sinks(config, system, plan, outdir, progress, extra_observers)
     outcome = _execute(config, system, plan, sinks)
@@ -116,23 +114,7 @@ class _Sinks:
 
 def _info(config: RunConfig, system: System, plan: LoopPlan) -> RunInfo:
     order = [plan.ctrl, plan.robot, plan.reference]
-    return RunInfo(
-        name=config.name,
-        columns=system.column_names(),
-        start_time=config.start_time,
-        stop_time=config.stop_time,
-        step_size=config.step_size,
-        output_interval=config.output_interval,
-        n_steps=config.n_steps,
-        config=config.raw,
-        coupling={
-            "type": "gauss_seidel",
-            "order": order,
-            "connections": [f"{c.source} -> {c.target}" for c in config.connections],
-            "path": "fast",
-        },
-        components={n: s.description for n, s in system.slaves.items()},
-    )
+    return run_info(config, system, {"path": "fast", "type": "gauss_seidel", "order": order})
 
 
 class _Loop:
@@ -196,9 +178,7 @@ def _execute(config: RunConfig, system: System, plan: LoopPlan, sinks: _Sinks) -
     except FmracError as exc:
         status, message = "failed", str(exc)
     finally:
-        for slave in system.slaves.values():
-            with suppress(Exception):
-                slave.end_simulation()
+        system.end_all()
     wall = wallclock.perf_counter() - started
     outcome = RunOutcome(status, t, message, wall, k, sinks.last_time)
     sinks.finished(outcome)

@@ -13,7 +13,6 @@ import signal
 import threading
 import time as wallclock
 from collections.abc import Callable, Sequence
-from contextlib import suppress
 from dataclasses import dataclass
 from typing import Any
 
@@ -152,9 +151,7 @@ class Execution:
         return "interrupted", f"interrupted by {self._stop_reason} at t = {t:.9g} s"
 
     def _end_slaves(self) -> None:
-        for slave in self.system.slaves.values():
-            with suppress(Exception):  # cleanup must reach every slave
-                slave.end_simulation()
+        self.system.end_all()
 
     # -- per step ---------------------------------------------------------------------------------
     def _apply(self, actions: list[Action]) -> None:

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import difflib
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
+from contextlib import suppress
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -44,6 +45,10 @@ class System:
         self.recorded: list[VariableRef] = []
         self.ports: list[SlavePorts] = []
         self.values: list[np.ndarray] = []
+
+    def end_all(self) -> None:
+        """End every slave (idempotent; also after a failure)."""
+        end_slaves(self.slaves.values())
 
     def index(self, component: str, key: str) -> int:
         if component not in self.slaves:
@@ -151,6 +156,13 @@ class System:
 
 
 _EMPTY = np.zeros(0)
+
+
+def end_slaves(slaves: Iterable[Slave]) -> None:
+    """``end_simulation`` on each slave; a failing one does not stop the others' cleanup."""
+    for slave in slaves:
+        with suppress(Exception):
+            slave.end_simulation()
 
 
 def _group_bindings(port: SlavePorts) -> list[InputBinding]:

@@ -9,7 +9,6 @@ called after every accepted step. ``advance`` returns True if the FMU asked to t
 
 from __future__ import annotations
 
-import math
 from typing import Protocol
 
 import numpy as np
@@ -163,8 +162,3 @@ class Rk4:
         m.set_point(right, self._xs_c)
         m.indicators()
         return right
-
-
-def is_whole_multiple(value: float, unit: float, rel: float = 1e-9) -> bool:
-    ratio = value / unit
-    return math.isclose(ratio, round(ratio), rel_tol=0.0, abs_tol=rel * max(1.0, abs(ratio)))

@@ -23,7 +23,6 @@ class MeModel:
         self.nz = md.numberOfEventIndicators
         self.x_c, self.x = real_buffer(self.nx)
         self.z_c, self.z = real_buffer(self.nz)
-        self.nominal_c, self.nominal = real_buffer(self.nx)
         self.needs_completed_step = not getattr(
             md.modelExchange, "completedIntegratorStepNotNeeded", False
         )
@@ -92,13 +91,6 @@ class MeModel:
     def read_states(self) -> None:
         if self.nx:
             self.instance.check(self._get_x(self._c, self.x_c, self.nx), "GetContinuousStates")
-
-    def read_nominals(self) -> np.ndarray:
-        if self.nx:
-            self.instance.check(
-                self._get_nominal(self._c, self.nominal_c, self.nx), "GetNominalsOfContinuousStates"
-            )
-        return self.nominal
 
     def indicators(self, z_c: ctypes.Array | None = None) -> np.ndarray:
         """The event indicators at the current point (into ``z_c`` or the model's buffer)."""

@@ -113,8 +113,7 @@ def check_signals(base: RunConfig, spec: SweepSpec, path: Path) -> None:
     try:
         columns = system.column_names()
     finally:
-        for slave in system.slaves.values():
-            slave.end_simulation()
+        system.end_all()
     for i, metric in enumerate(spec.metrics):
         for column in metric.signal.columns if metric.signal else ():
             if column not in columns:
