@@ -57,16 +57,18 @@ def write_config(
     stop_time: float = 1.0,
     connect: bool = False,
     extra: str = "",
+    solver: str = "",
     **start_values: float,
 ) -> Path:
     """A config running the Faulty FMU as ``f`` (u driven by a ramp if ``connect``)."""
+    solver = f", solver: {{method: {solver}}}" if solver else ""
     values = ", ".join(f"{k}: {v}" for k, v in start_values.items())
     lines = [
         "name: f",
         f"stop_time: {stop_time}",
         "step_size: 0.1",
         "components:",
-        f"  f: {{fmu: {fmu}, interface: {interface}, start_values: {{{values}}}}}",
+        f"  f: {{fmu: {fmu}, interface: {interface}, start_values: {{{values}}}{solver}}}",
     ]
     if connect:
         lines += [
@@ -159,23 +161,63 @@ def test_terminate_request_in_model_exchange(faulty: Path, tmp_path: Path, capsy
     assert meta_status(tmp_path / "out") == "failed"
 
 
-def test_fatal_and_discard_statuses_are_named(faulty: Path) -> None:
-    """The glue cannot return Fatal from model code; the status check is exercised directly."""
+@pytest.mark.parametrize(
+    ("fail_at", "label", "solver"),
+    [
+        (5, "Discard", "rk4"),
+        (6, "Error", "rk4"),
+        (7, "Fatal", "rk4"),
+        (6, "Error", "scipy"),
+        (5, "Discard", "cvode"),
+    ],
+)
+def test_a_failing_derivative_call(
+    faulty: Path, tmp_path: Path, capsys, fail_at: int, label: str, solver: str
+) -> None:
+    """fmi2GetDerivatives returns Discard/Error/Fatal from fail_time on: named, rows kept."""
+    config = write_config(tmp_path, faulty, solver=solver, fail_at=fail_at)
+    code, err = cli_run(config, tmp_path / "out", capsys)
+    assert code == 1
+    failed_at = float(err.split(f"fmi2GetDerivatives returned {label} at t = ")[1].split()[0])
+    assert err.startswith(f"error: f: FMU 'f' (Faulty.fmu): fmi2GetDerivatives returned {label}")
+    assert "FMU log: [" + label + "] fmi2GetDerivatives: Faulty: refusing the derivative" in err
+    kept = float(err.split("results up to t = ")[1].split()[0])
+    data = read_csv(str(tmp_path / "out" / "f.csv"))
+    np.testing.assert_allclose(data["time"], np.arange(len(data)) * 0.1)
+    assert data["time"][-1] == pytest.approx(kept)
+    if solver == "cvode":  # CVode's own steps may reach past the communication point
+        assert failed_at >= 0.5 > kept
+    else:  # the step [0.4, 0.5] needs the derivative at 0.5: the rows up to 0.4 s are kept
+        assert failed_at == 0.5 and kept == pytest.approx(0.4)
+    assert meta_status(tmp_path / "out") == "failed"
+
+
+def test_no_fmi_call_after_fatal(faulty: Path) -> None:
+    """After Fatal the instance is not terminated or freed (FMI forbids it); the library goes."""
     archive = open_fmu(faulty)
     instance = FmuInstance(archive, "model_exchange", "f")
     try:
         instance.time = 0.25
-        for status, label in ((2, "Discard"), (3, "Error"), (4, "Fatal")):
-            with pytest.raises(FmuCallError) as info:
+        for status, label in ((2, "Discard"), (3, "Error")):
+            with pytest.raises(FmuCallError, match=f"fmi2GetDerivatives returned {label} at t"):
                 instance.check(status, "fmi2GetDerivatives")
-            assert str(info.value) == (
-                f"FMU 'f' (Faulty.fmu): fmi2GetDerivatives returned {label} at t = 0.25 s"
-            )
-            assert info.value.time == 0.25
+        assert not instance.fatal
+        with pytest.raises(FmuCallError) as info:
+            instance.check(4, "fmi2GetDerivatives")
+        assert (
+            str(info.value)
+            == "FMU 'f' (Faulty.fmu): fmi2GetDerivatives returned Fatal at t = 0.25 s"
+        )
+        assert instance.fatal and info.value.time == 0.25
         instance.check(1, "fmi2GetDerivatives")  # Warning is not a failure
     finally:
+        fmu = instance._fmu
+        calls: list[str] = []
+        fmu.terminate = lambda: calls.append("terminate")
+        fmu.freeInstance = lambda: calls.append("freeInstance")
         instance.free()
         archive.close()
+    assert calls == []
 
 
 # -- numerical faults ---------------------------------------------------------------------------

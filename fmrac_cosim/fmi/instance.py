@@ -42,6 +42,7 @@ class FmuInstance:
         self._fmu = self._load()
         self.model_description = archive.model_description
         self._instantiated = False
+        self.fatal = False  # a call returned Fatal: FMI forbids any further call
 
     # -- loading and lifecycle ----------------------------------------------------------------
     def _load(self) -> Any:
@@ -114,8 +115,9 @@ class FmuInstance:
         if self._fmu is None:
             return
         fmu, self._fmu = self._fmu, None
-        # terminating or freeing a failed instance may fail too; cleanup goes on regardless
-        if self._instantiated:
+        # terminating or freeing a failed instance may fail too; cleanup goes on regardless.
+        # After Fatal no FMI function may be called: only the library is unloaded.
+        if self._instantiated and not self.fatal:
             with suppress(Exception):
                 fmu.terminate()
             with suppress(Exception):
@@ -167,6 +169,7 @@ class FmuInstance:
             raise self._error(function, None, str(exc)) from exc
 
     def _error(self, function: str, status: int | None, detail: str = "") -> FmuCallError:
+        self.fatal = self.fatal or status == 4
         label = _STATUS[status] if status is not None and 0 <= status < 6 else detail or "failed"
         message = f"FMU {self.name!r} ({self.archive.path.name}): {function} returned {label}"
         message += f" at t = {self.time:.9g} s"

@@ -7,6 +7,7 @@ restarts after every event. Roots of the event indicators are CVode's own root f
 from __future__ import annotations
 
 from ..config.model import SolverConfig
+from ..errors import SimulationError
 from .me_model import MeModel
 
 
@@ -17,23 +18,67 @@ class _HeldInputs:
         return None
 
 
+class _Failures:
+    """FMI failures inside fmpy's CVode callbacks, which cannot raise (ctypes would drop the
+    exception and CVode go on). A failed call makes the right-hand side report an
+    unrecoverable failure, so CVode stops at once (Discard too: like the RK4, this solver
+    does not retry shorter steps), and the failure is raised, with the time of the call,
+    once CVode has returned."""
+
+    def __init__(self, model: MeModel) -> None:
+        self.model, self.time = model, model.instance.time
+        self.first: tuple[int, str, float] | None = None
+
+    def check(self, status: int, key: str) -> None:
+        if status > 1 and self.first is None:
+            self.first = (status, self.model.function_names[key], self.time)
+
+    def set_time(self, status: int, t: float) -> None:
+        self.time = t
+        self.check(status, "t")
+
+    def rhs_result(self) -> int:
+        """CVode's return code for the right-hand side: 0 ok, -1 stop."""
+        return 0 if self.first is None else -1
+
+    def raise_first(self) -> None:
+        if self.first is not None:
+            status, function, t = self.first
+            self.model.instance.time = t
+            self.model.instance.check(status, function)
+
+
+def _solver_class() -> type:
+    from fmpy.sundials import CVodeSolver
+
+    class CheckedCVodeSolver(CVodeSolver):
+        """fmpy's solver whose right-hand side reports FMI failures to CVode."""
+
+        failures: _Failures
+
+        def f(self, t, y, ydot, user_data):  # noqa: ANN001, ANN201
+            super().f(t, y, ydot, user_data)
+            return self.failures.rhs_result()
+
+    return CheckedCVodeSolver
+
+
 class CvodeIntegrator:
     def __init__(self, model: MeModel, solver: SolverConfig) -> None:
-        from fmpy.sundials import CVodeSolver
-
         self.m, self.solver = model, solver
-        c, inst = model._c, model.instance
-        self._solver = CVodeSolver(
+        c, m = model._c, model
+        self.failures = f = _Failures(model)
+        solver_class = _solver_class()
+        solver_class.failures = f  # read by f() from the first evaluation on (in __init__)
+        self._solver = solver_class(
             nx=model.nx,
             nz=model.nz,
-            get_x=lambda px, nx: inst.check(model._get_x(c, px, nx), "GetContinuousStates"),
-            set_x=lambda px, nx: inst.check(model._set_x(c, px, nx), "SetContinuousStates"),
-            get_dx=lambda px, nx: inst.check(model._get_dx(c, px, nx), "GetDerivatives"),
-            get_z=lambda pz, nz: inst.check(model._get_z(c, pz, nz), "GetEventIndicators"),
-            get_nominals=lambda px, nx: inst.check(
-                model._get_nominal(c, px, nx), "GetNominalsOfContinuousStates"
-            ),
-            set_time=lambda t: inst.check(model._set_time(c, t), "SetTime"),
+            get_x=lambda px, nx: f.check(m._get_x(c, px, nx), "get_x"),
+            set_x=lambda px, nx: f.check(m._set_x(c, px, nx), "x"),
+            get_dx=lambda px, nx: f.check(m._get_dx(c, px, nx), "dx"),
+            get_z=lambda pz, nz: f.check(m._get_z(c, pz, nz), "z"),
+            get_nominals=lambda px, nx: f.check(m._get_nominal(c, px, nx), "nominals"),
+            set_time=lambda t: f.set_time(m._set_time(c, t), t),
             input=_HeldInputs(),
             startTime=model.instance.time,
             relativeTolerance=solver.rtol,
@@ -41,17 +86,33 @@ class CvodeIntegrator:
         )
         self.n_events = 0
 
+    def _step(self, t: float, target: float) -> tuple[bool, float]:
+        """One CVode call towards ``target``: (state event, time reached); FMI failures raise."""
+        try:
+            state_event, _roots, t_ret = self._solver.step(t, target)
+        except RuntimeError as exc:  # CVode gave up (an FMI failure, or e.g. too many steps)
+            self.failures.raise_first()
+            self.m.instance.time = t
+            message = f"FMU {self.m.instance.name!r}: {exc} at t = {t:.9g} s"
+            raise SimulationError(message, time=t) from None
+        self.failures.raise_first()
+        return state_event, t_ret
+
+    def reset(self, t: float) -> None:
+        self._solver.reset(t)
+        self.failures.raise_first()
+
     @property
     def description(self) -> dict[str, object]:
         return {"method": "cvode", "rtol": self.solver.rtol}
 
     def advance(self, t0: float, t1: float) -> bool:
         m, t = self.m, t0
-        self._solver.reset(t0)
+        self.reset(t0)
         while t < t1:
             te = m.next_time_event
             target = te if te is not None and t < te < t1 else t1
-            state_event, _roots, t_ret = self._solver.step(t, target)
+            state_event, t_ret = self._step(t, target)
             t = target if not state_event else t_ret
             m.read_states()
             m.set_point(t, m.x_c)
@@ -63,5 +124,5 @@ class CvodeIntegrator:
                 self.n_events += 1
                 if m.event_iteration():
                     return True
-                self._solver.reset(t)
+                self.reset(t)
         return False

@@ -42,61 +42,69 @@ class MeModel:
         self._get_z = inst.raw(f"{p}GetEventIndicators")
         self._get_nominal = inst.raw(f"{p}GetNominalsOfContinuousStates")
         self._completed = inst.raw(f"{p}CompletedIntegratorStep")
+        self.function_names = {  # what a failed call is called in messages
+            "t": f"{p}SetTime",
+            "x": f"{p}SetContinuousStates",
+            "get_x": f"{p}GetContinuousStates",
+            "dx": "fmi2GetDerivatives" if v == 2 else "fmi3GetContinuousStateDerivatives",
+            "z": f"{p}GetEventIndicators",
+            "completed": f"{p}CompletedIntegratorStep",
+            "nominals": f"{p}GetNominalsOfContinuousStates",
+        }
         self._enter_event = ctypes.c_int() if v == 2 else ctypes.c_bool()
         self._terminate = ctypes.c_int() if v == 2 else ctypes.c_bool()
 
     # -- evaluation -----------------------------------------------------------------------------
     def derivatives(self, t: float, x_c: ctypes.Array, dx_c: ctypes.Array) -> None:
         """dx = f(t, x) with the inputs as currently set."""
-        c = self._c
-        status = self._set_time(c, t)
-        if status <= 1:
-            status = self._set_x(c, x_c, self.nx)
-            if status <= 1:
-                status = self._get_dx(c, dx_c, self.nx)
-        if status > 1:
-            self.instance.time = t
-            self.instance.check(status, "SetTime/SetContinuousStates/GetDerivatives")
+        self._at_trial_point(t, x_c, self._get_dx, dx_c, self.nx, "dx")
 
     def derivatives_here(self, dx_c: ctypes.Array) -> None:
         """dx at the point last set with ``set_point`` (saves two calls)."""
         status = self._get_dx(self._c, dx_c, self.nx)
         if status > 1:
-            self.instance.check(status, "GetDerivatives")
+            self.instance.check(status, self.function_names["dx"])
 
     def set_point(self, t: float, x_c: ctypes.Array) -> None:
         """Move the FMU to (t, x) and make it the current point."""
         self.instance.time = t
-        self.instance.check(self._set_time(self._c, t), "SetTime")
+        self.instance.check(self._set_time(self._c, t), self.function_names["t"])
         if self.nx:
-            self.instance.check(self._set_x(self._c, x_c, self.nx), "SetContinuousStates")
+            self.instance.check(self._set_x(self._c, x_c, self.nx), self.function_names["x"])
             if x_c is not self.x_c:
                 ctypes.memmove(self.x_c, x_c, 8 * self.nx)
 
     def indicators_at(self, t: float, x_c: ctypes.Array, z_c: ctypes.Array) -> None:
         """Event indicators at a trial point (t, x), leaving ``x``/``z`` untouched."""
-        status = self._set_time(self._c, t)
+        self._at_trial_point(t, x_c, self._get_z, z_c, self.nz, "z")
+
+    def _at_trial_point(self, t, x_c, getter, out, n, what) -> None:  # noqa: ANN001
+        """SetTime, SetContinuousStates, then ``getter`` into ``out``; checked, named if failed."""
+        c = self._c
+        status, failed = self._set_time(c, t), "t"
         if status <= 1:
-            status = self._set_x(self._c, x_c, self.nx)
+            status, failed = self._set_x(c, x_c, self.nx), "x"
             if status <= 1:
-                status = self._get_z(self._c, z_c, self.nz)
+                status, failed = getter(c, out, n), what
         if status > 1:
             self.instance.time = t
-            self.instance.check(status, "SetTime/SetContinuousStates/GetEventIndicators")
+            self.instance.check(status, self.function_names[failed])
 
     def set_time(self, t: float) -> None:
         self.instance.time = t
-        self.instance.check(self._set_time(self._c, t), "SetTime")
+        self.instance.check(self._set_time(self._c, t), self.function_names["t"])
 
     def read_states(self) -> None:
         if self.nx:
-            self.instance.check(self._get_x(self._c, self.x_c, self.nx), "GetContinuousStates")
+            self.instance.check(
+                self._get_x(self._c, self.x_c, self.nx), self.function_names["get_x"]
+            )
 
     def indicators(self, z_c: ctypes.Array | None = None) -> np.ndarray:
         """The event indicators at the current point (into ``z_c`` or the model's buffer)."""
         target = self.z_c if z_c is None else z_c
         if self.nz:
-            self.instance.check(self._get_z(self._c, target, self.nz), "GetEventIndicators")
+            self.instance.check(self._get_z(self._c, target, self.nz), self.function_names["z"])
         return self.z if z_c is None else np.ctypeslib.as_array(target)[: self.nz]
 
     def completed_step(self) -> tuple[bool, bool]:
@@ -106,7 +114,7 @@ class MeModel:
         status = self._completed(
             self._c, 1, ctypes.byref(self._enter_event), ctypes.byref(self._terminate)
         )
-        self.instance.check(status, "CompletedIntegratorStep")
+        self.instance.check(status, self.function_names["completed"])
         return bool(self._enter_event.value), bool(self._terminate.value)
 
     # -- events ---------------------------------------------------------------------------------

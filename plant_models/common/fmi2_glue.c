@@ -729,6 +729,16 @@ fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx
         !arrays_given(inst, fn, nx, derivatives, derivatives)) {
         return fmi2Error;
     }
+#if HAS_DERIVATIVE_CHECK
+    EvalStatus status = EVAL_ERROR;
+    const char *problem = model_derivative_problem(&inst->model, &status);
+    if (problem) {
+        char message[GLUE_MESSAGE_SIZE];
+        snprintf(message, sizeof message, "%s: %s (t = %.17g)", fn, problem, inst->model.time);
+        emit(&inst->callbacks, inst->name, (fmi2Status)status, "logStatusError", message);
+        return (fmi2Status)status;
+    }
+#endif
     model_derivatives(&inst->model, derivatives);
     return fmi2OK;
 }

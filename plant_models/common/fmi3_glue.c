@@ -1003,6 +1003,19 @@ fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 
         !pointers_given(inst, fn, NX == 0 || derivatives)) {
         return fmi3Error;
     }
+#if HAS_DERIVATIVE_CHECK
+    EvalStatus status = EVAL_ERROR;
+    const char *problem = model_derivative_problem(&inst->model, &status);
+    if (problem) {
+        if (inst->logMessage) {
+            char message[GLUE_MESSAGE_SIZE];
+            snprintf(message, sizeof message, "%s: %s (t = %.17g)", fn, problem,
+                     inst->model.time);
+            inst->logMessage(inst->environment, (fmi3Status)status, "logStatusError", message);
+        }
+        return (fmi3Status)status;
+    }
+#endif
     model_derivatives(&inst->model, derivatives);
     return fmi3OK;
 }

@@ -129,6 +129,18 @@ MODEL_INTERNAL void model_set_states(ModelInstance *m, const double x[]);
 /* dx/dt at the current time, states and inputs (NX entries). */
 MODEL_INTERNAL void model_derivatives(const ModelInstance *m, double dx[]);
 
+/* Optional (config.h defines HAS_DERIVATIVE_CHECK 1): whether dx/dt can be evaluated at the
+ * current time, states and inputs. Returns NULL, or a message and the status to report in
+ * *status (Discard: this point is out of range, try a shorter step; Error: this instance is
+ * unusable; Fatal: every instance is). The glue calls it before model_derivatives. */
+typedef enum { EVAL_DISCARD = 2, EVAL_ERROR = 3, EVAL_FATAL = 4 } EvalStatus;
+#ifndef HAS_DERIVATIVE_CHECK
+#define HAS_DERIVATIVE_CHECK 0
+#endif
+#if HAS_DERIVATIVE_CHECK
+MODEL_INTERNAL const char *model_derivative_problem(const ModelInstance *m, EvalStatus *status);
+#endif
+
 /* Event indicators (NZ entries). */
 MODEL_INTERNAL void model_event_indicators(const ModelInstance *m, double z[]);
 

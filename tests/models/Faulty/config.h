@@ -31,15 +31,19 @@ enum {
     FAIL_INITIALIZATION = 1, /* fmi2ExitInitializationMode returns Error with a log line */
     FAIL_NAN = 2,            /* the derivative is NaN from fail_time on (a numerical fault) */
     FAIL_TERMINATE = 3,      /* the model asks to terminate at fail_time (CS: doStep Discard) */
-    FAIL_SET_INPUT = 4       /* setting u from fail_time on returns Error with a log line */
+    FAIL_SET_INPUT = 4,      /* setting u from fail_time on returns Error with a log line */
+    FAIL_DERIVATIVE_DISCARD = 5, /* fmi2GetDerivatives returns Discard from fail_time on */
+    FAIL_DERIVATIVE_ERROR = 6,   /* ... returns Error */
+    FAIL_DERIVATIVE_FATAL = 7    /* ... returns Fatal */
 };
+#define HAS_DERIVATIVE_CHECK 1
 
 typedef struct {
     double u;         /* input */
     double x;         /* continuous state, x' = u */
     int32_t fail_at;  /* parameter: FAIL_* */
     double fail_time; /* parameter */
-    int32_t crash;    /* parameter: 0 none, 1 segfault, 2 abort, at fail_time */
+    int32_t crash;    /* parameter: 0 none, 1 segfault, 2 abort, 3 hang, at fail_time */
 } ModelData;
 
 #endif /* CONFIG_H */

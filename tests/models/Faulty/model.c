@@ -28,8 +28,8 @@ const char *model_initialize(ModelInstance *m)
     if (m->data.fail_at == FAIL_INITIALIZATION) {
         return "Faulty: failing initialisation as asked (fail_at = 1)";
     }
-    if (m->data.fail_at < FAIL_NONE || m->data.fail_at > FAIL_SET_INPUT) {
-        return "Faulty: fail_at must be 0 .. 4";
+    if (m->data.fail_at < FAIL_NONE || m->data.fail_at > FAIL_DERIVATIVE_FATAL) {
+        return "Faulty: fail_at must be 0 .. 7";
     }
     return NULL;
 }
@@ -102,9 +102,26 @@ void model_derivatives(const ModelInstance *m, double dx[])
         if (m->data.crash == 1) {
             raise(SIGSEGV);
         }
+        if (m->data.crash == 3) { /* a hang: an endless loop the compiler may not remove */
+            volatile int spin = 1;
+            while (spin) {
+            }
+        }
         abort();
     }
     dx[0] = m->data.fail_at == FAIL_NAN && failing(m) ? NAN : m->data.u;
+}
+
+const char *model_derivative_problem(const ModelInstance *m, EvalStatus *status)
+{
+    int32_t f = m->data.fail_at;
+    if (f < FAIL_DERIVATIVE_DISCARD || f > FAIL_DERIVATIVE_FATAL || !failing(m)) {
+        return NULL;
+    }
+    *status = f == FAIL_DERIVATIVE_DISCARD ? EVAL_DISCARD
+              : f == FAIL_DERIVATIVE_ERROR ? EVAL_ERROR
+                                           : EVAL_FATAL;
+    return "Faulty: refusing the derivative from fail_time on as asked";
 }
 
 void model_event_indicators(const ModelInstance *m, double z[])

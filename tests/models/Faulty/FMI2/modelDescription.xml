@@ -50,7 +50,7 @@
       <Real derivative="3"/>
     </ScalarVariable>
     <!-- index 5 -->
-    <ScalarVariable name="fail_at" valueReference="4" causality="parameter" variability="fixed" initial="exact" description="0 none, 1 initialisation Error, 2 NaN derivative, 3 terminate (CS: doStep Discard), 4 setting u returns Error">
+    <ScalarVariable name="fail_at" valueReference="4" causality="parameter" variability="fixed" initial="exact" description="0 none, 1 initialisation Error, 2 NaN derivative, 3 terminate (CS: doStep Discard), 4 setting u returns Error, 5/6/7 derivative Discard/Error/Fatal">
       <Integer start="0"/>
     </ScalarVariable>
     <!-- index 6 -->
@@ -58,7 +58,7 @@
       <Real unit="s" start="0.5"/>
     </ScalarVariable>
     <!-- index 7 -->
-    <ScalarVariable name="crash" valueReference="6" causality="parameter" variability="fixed" initial="exact" description="0 none, 1 segfault, 2 abort, in the derivative call at fail_time">
+    <ScalarVariable name="crash" valueReference="6" causality="parameter" variability="fixed" initial="exact" description="0 none, 1 segfault, 2 abort, 3 hang (endless loop), in the derivative call at fail_time">
       <Integer start="0"/>
     </ScalarVariable>
   </ModelVariables>
