@@ -71,3 +71,19 @@ def test_array_elements_are_read_modify_written() -> None:
 )  # fmt: skip
 def test_exchangeable_types(version: int, name: str, ok: bool) -> None:
     assert exchangeable(version, name) is ok
+
+
+def test_a_failed_call_is_named_by_its_fmi_function() -> None:
+    class Failing(FakeFmi3):
+        def raw(self, name: str):  # noqa: ANN201
+            return lambda *args: 3 if "SetInt8" in name else 0
+
+        def check(self, status: int, function: str) -> None:
+            self.calls.append((status, function))
+
+    fake = Failing({1: [0.5], 2: [1]})
+    access = TypedAccess(fake, ["Float64", "Int8"], [1, 2])  # type: ignore[arg-type]
+    access.set(np.array([1.0, 2.0]))
+    assert fake.calls == [(0, "fmi3SetFloat64"), (3, "fmi3SetInt8")]
+    access.get()
+    assert fake.calls[2:] == [(0, "fmi3GetFloat64"), (0, "fmi3GetInt8")]

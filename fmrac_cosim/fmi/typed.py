@@ -44,6 +44,7 @@ class _Group:
     setter: Any
     convert: Any  # float -> the Python value the ctypes buffer takes
     array: bool  # some variable is an array: read it before writing elements
+    names: tuple[str, str]  # the getter's and setter's FMI names, for messages
 
 
 class TypedAccess:
@@ -92,6 +93,7 @@ class TypedAccess:
             buffer=(_CTYPES[version][type_name] * offset)(),
             getter=self.instance.raw(f"fmi{version}Get{fn}"),
             setter=self.instance.raw(f"fmi{version}Set{fn}"),
+            names=(f"fmi{version}Get{fn}", f"fmi{version}Set{fn}"),
             convert=_converter(type_name),
             array=any(sizes[i] > 1 for i in pos),
         )
@@ -100,7 +102,7 @@ class TypedAccess:
         status = g.getter(
             self.instance.component, g.vrs, len(g.vrs), g.buffer, *self._tail(len(g.buffer))
         )
-        self.instance.check(status, "get outputs")
+        self.instance.check(status, g.names[0])
 
     def get(self) -> np.ndarray:
         out = np.empty(self.n)
@@ -117,7 +119,7 @@ class TypedAccess:
             for offset, v in zip(g.offsets, values[g.positions]):
                 g.buffer[offset] = g.convert(v)
             status = g.setter(c, g.vrs, len(g.vrs), g.buffer, *self._tail(len(g.buffer)))
-            self.instance.check(status, "set inputs")
+            self.instance.check(status, g.names[1])
 
 
 def _converter(type_name: str) -> Any:
