@@ -192,6 +192,19 @@ def test_a_failing_derivative_call(
     assert meta_status(tmp_path / "out") == "failed"
 
 
+@pytest.mark.parametrize(("fail_at", "label"), [(5, "Discard"), (6, "Error"), (7, "Fatal")])
+def test_a_failing_do_step(faulty: Path, tmp_path: Path, capsys, fail_at: int, label: str) -> None:
+    """Co-Simulation: the derivative's status inside doStep is doStep's status."""
+    config = write_config(tmp_path, faulty, "co_simulation", fail_at=fail_at)
+    code, err = cli_run(config, tmp_path / "out", capsys)
+    assert code == 1
+    assert f"FMU 'f' (Faulty.fmu): fmi2DoStep returned {label} at t = 0.4 s" in err
+    assert f"FMU log: [{label}] fmi2DoStep: Faulty: refusing the derivative" in err
+    assert "results up to t = 0.4 s kept" in err
+    assert len(read_csv(str(tmp_path / "out" / "f.csv"))) == 5
+    assert meta_status(tmp_path / "out") == "failed"
+
+
 def test_no_fmi_call_after_fatal(faulty: Path) -> None:
     """After Fatal the instance is not terminated or freed (FMI forbids it); the library goes."""
     archive = open_fmu(faulty)

@@ -31,6 +31,28 @@
 
 typedef enum { CS_STEP_OK, CS_STEP_TERMINATE, CS_STEP_ERROR } CsStepResult;
 
+/* Why a step failed: a message and the FMI status to return (Error unless the model's
+ * derivative check said Discard or Fatal). */
+typedef struct {
+    const char *problem;
+    int status;
+} CsFailure;
+
+/* dx/dt into dx, noting the first problem the model's derivative check reports. */
+static inline void cs_derivatives(ModelInstance *m, double dx[], CsFailure *fail)
+{
+#if HAS_DERIVATIVE_CHECK
+    if (!fail->problem) {
+        EvalStatus status = EVAL_ERROR;
+        fail->problem = model_derivative_problem(m, &status);
+        fail->status = (int)status;
+    }
+#else
+    GLUE_UNUSED(fail);
+#endif
+    model_derivatives(m, dx);
+}
+
 /* Event mode at m->time: update the discrete states, remember the next time event. */
 static inline bool cs_handle_event(ModelInstance *m)
 {
@@ -43,7 +65,8 @@ static inline bool cs_handle_event(ModelInstance *m)
 }
 
 /* One RK4 step of length h from (t0, x0); leaves the instance at (t0 + h, x1). */
-static inline void cs_rk4(ModelInstance *m, const double x0[], double t0, double h, double x1[])
+static inline void cs_rk4(ModelInstance *m, const double x0[], double t0, double h, double x1[],
+                          CsFailure *fail)
 {
     double k[4][NX + 1], xs[NX + 1];
     static const double stage[4] = {0.0, 0.5, 0.5, 1.0};
@@ -53,7 +76,7 @@ static inline void cs_rk4(ModelInstance *m, const double x0[], double t0, double
         }
         m->time = t0 + stage[s] * h;
         model_set_states(m, xs);
-        model_derivatives(m, k[s]);
+        cs_derivatives(m, k[s], fail);
     }
     for (int i = 0; i < NX; i++) {
         x1[i] = x0[i] + h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
@@ -74,13 +97,13 @@ static inline bool cs_crossed(const double z_old[], const double z_new[])
 
 /* Bisect [t0, t1] for the first crossing; leave the instance just past it. */
 static inline void cs_locate(ModelInstance *m, const double x0[], const double z0[], double t0,
-                             double t1)
+                             double t1, CsFailure *fail)
 {
     double left = t0, right = t1, x_right[NX + 1], xs[NX + 1], z[NZ + 1];
     model_get_states(m, x_right);
     while (right - left > CS_EVENT_TOLERANCE * fmax(1.0, fabs(right))) {
         double mid = 0.5 * (left + right);
-        cs_rk4(m, x0, t0, mid - t0, xs);
+        cs_rk4(m, x0, t0, mid - t0, xs, fail);
         model_event_indicators(m, z);
         if (cs_crossed(z0, z)) {
             right = mid;
@@ -94,7 +117,7 @@ static inline void cs_locate(ModelInstance *m, const double x0[], const double z
 }
 
 /* One internal step from m->time towards t_end, cut at a time event; handles its events. */
-static inline bool cs_substep(ModelInstance *m, double t_end, bool *terminate)
+static inline bool cs_substep(ModelInstance *m, double t_end, bool *terminate, CsFailure *fail)
 {
     double t0 = m->time, x0[NX + 1], x1[NX + 1], z0[NZ + 1], z1[NZ + 1];
     double slack = EVENT_TIME_TOLERANCE * fmax(1.0, fabs(t_end));
@@ -106,27 +129,32 @@ static inline bool cs_substep(ModelInstance *m, double t_end, bool *terminate)
     model_get_states(m, x0);
     model_event_indicators(m, z0);
     m->mode = MODE_CONTINUOUS;
-    cs_rk4(m, x0, t0, t1 - t0, x1);
+    cs_rk4(m, x0, t0, t1 - t0, x1, fail);
+    if (fail->problem) {
+        return false;
+    }
     m->time = t1; /* exactly, not t0 + (t1 - t0) */
     model_event_indicators(m, z1);
     bool state_event = cs_crossed(z0, z1);
     if (state_event) {
-        cs_locate(m, x0, z0, t0, t1);
+        cs_locate(m, x0, z0, t0, t1, fail);
     }
     m->mode = MODE_EVENT;
     *terminate = (time_event || state_event) && cs_handle_event(m);
     return time_event || state_event;
 }
 
-/* Advance from t to t + h (the instance must be at t). */
-static inline CsStepResult cs_do_step(ModelInstance *m, double t, double h, const char **problem)
+/* Advance from t to t + h (the instance must be at t); on CS_STEP_ERROR, *fail says why. */
+static inline CsStepResult cs_do_step(ModelInstance *m, double t, double h, CsFailure *fail)
 {
+    fail->problem = NULL;
+    fail->status = 3; /* Error */
     if (!(h > 0.0)) {
-        *problem = "communicationStepSize must be > 0";
+        fail->problem = "communicationStepSize must be > 0";
         return CS_STEP_ERROR;
     }
     if (fabs(t - m->time) > EVENT_TIME_TOLERANCE * fmax(1.0, fabs(t))) {
-        *problem = "currentCommunicationPoint is not the FMU's current time";
+        fail->problem = "currentCommunicationPoint is not the FMU's current time";
         return CS_STEP_ERROR;
     }
     long events = 0;
@@ -134,12 +162,15 @@ static inline CsStepResult cs_do_step(ModelInstance *m, double t, double h, cons
         double t_end = i == CS_SUBSTEPS ? t + h : t + h * i / CS_SUBSTEPS;
         while (m->time < t_end) {
             bool terminate = false;
-            events += cs_substep(m, t_end, &terminate);
+            events += cs_substep(m, t_end, &terminate, fail);
+            if (fail->problem) {
+                return CS_STEP_ERROR;
+            }
             if (terminate) {
                 return CS_STEP_TERMINATE;
             }
             if (events > CS_MAX_EVENTS_PER_STEP) {
-                *problem = "too many events in one step (chattering?)";
+                fail->problem = "too many events in one step (chattering?)";
                 return CS_STEP_ERROR;
             }
         }

@@ -587,8 +587,8 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
     if (!inst->cosim) {
         return not_supported(c, "fmi2DoStep (on a Model Exchange instance)");
     }
-    const char *problem = NULL;
-    switch (cs_do_step(&inst->model, currentCommunicationPoint, communicationStepSize, &problem)) {
+    CsFailure fail;
+    switch (cs_do_step(&inst->model, currentCommunicationPoint, communicationStepSize, &fail)) {
     case CS_STEP_OK: return fmi2OK;
     case CS_STEP_TERMINATE:
         log_error(inst, "fmi2DoStep: the model asked to terminate at t = %.17g",
@@ -596,9 +596,11 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
         return fmi2Discard;
     case CS_STEP_ERROR: break;
     }
-    log_error(inst, "fmi2DoStep: %s (t = %.17g, step %.17g)", problem, currentCommunicationPoint,
-              communicationStepSize);
-    return fmi2Error;
+    char message[GLUE_MESSAGE_SIZE];
+    snprintf(message, sizeof message, "fmi2DoStep: %s (t = %.17g, step %.17g)", fail.problem,
+             currentCommunicationPoint, communicationStepSize);
+    emit(&inst->callbacks, inst->name, (fmi2Status)fail.status, "logStatusError", message);
+    return (fmi2Status)fail.status;
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)

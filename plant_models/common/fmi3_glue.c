@@ -882,17 +882,22 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     if (!inst->cosim) {
         return not_supported(instance, "fmi3DoStep (on a Model Exchange instance)");
     }
-    const char *problem = NULL;
+    CsFailure fail;
     CsStepResult result =
-        cs_do_step(&inst->model, currentCommunicationPoint, communicationStepSize, &problem);
+        cs_do_step(&inst->model, currentCommunicationPoint, communicationStepSize, &fail);
     *eventHandlingNeeded = false;
     *earlyReturn = false;
     *terminateSimulation = result == CS_STEP_TERMINATE;
     *lastSuccessfulTime = inst->model.time;
     if (result == CS_STEP_ERROR) {
-        log_error(inst, "fmi3DoStep: %s (t = %.17g, step %.17g)", problem,
-                  currentCommunicationPoint, communicationStepSize);
-        return fmi3Error;
+        if (inst->logMessage) {
+            char message[GLUE_MESSAGE_SIZE];
+            snprintf(message, sizeof message, "fmi3DoStep: %s (t = %.17g, step %.17g)",
+                     fail.problem, currentCommunicationPoint, communicationStepSize);
+            inst->logMessage(inst->environment, (fmi3Status)fail.status, "logStatusError",
+                             message);
+        }
+        return (fmi3Status)fail.status;
     }
     return fmi3OK;
 }
