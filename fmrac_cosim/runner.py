@@ -30,6 +30,10 @@ def create_slave(component: ComponentConfig, source: Path | None) -> Slave:
     """The slave a component config describes (FMU or Python), parameters applied."""
     key = f"components.{component.name}"
     if component.fmu is not None:
+        if component.isolation == "process":
+            from .slaves.isolated import IsolatedSlave
+
+            return IsolatedSlave(component, source)
         return create_fmu_slave(component, source)
     try:
         cls = resolve_slave_class(component.type or "")

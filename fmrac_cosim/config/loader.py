@@ -45,7 +45,7 @@ _TYPE_NAMES = {
     "array": "a list",
     "object": "a mapping",
 }
-_FMU_ONLY = ("start_values", "solver", "interface", "map")
+_FMU_ONLY = ("start_values", "solver", "interface", "map", "isolation", "timeout")
 
 
 def load_config(path: str | Path, overrides: Sequence[str] = ()) -> RunConfig:
@@ -310,6 +310,8 @@ def _component(name: str, spec: dict[str, Any], folder: Path) -> ComponentConfig
         _fail(key, f"expected exactly one of 'fmu' (FMU file) or 'type' (Python slave), got {got}")
     if "type" in spec:
         for misplaced in (k for k in _FMU_ONLY if k in spec):
+            if misplaced in ("isolation", "timeout"):
+                _fail(f"{key}.{misplaced}", "only FMU components can be isolated")
             _fail(f"{key}.{misplaced}", "only for FMU components; a Python slave takes parameters")
         return ComponentConfig(name=name, type=spec["type"], parameters=spec.get("parameters", {}))
     if "parameters" in spec:
@@ -317,6 +319,9 @@ def _component(name: str, spec: dict[str, Any], folder: Path) -> ComponentConfig
     interface = spec.get("interface", "auto")
     if interface == "co_simulation" and "solver" in spec:
         _fail(f"{key}.solver", "only for Model Exchange; got interface co_simulation")
+    isolation = spec.get("isolation", "none")
+    if "timeout" in spec and isolation != "process":
+        _fail(f"{key}.timeout", "needs isolation: process")
     return ComponentConfig(
         name=name,
         fmu=_fmu_path(spec["fmu"], folder, f"{key}.fmu"),
@@ -325,6 +330,8 @@ def _component(name: str, spec: dict[str, Any], folder: Path) -> ComponentConfig
         interface=interface,
         solver_given="solver" in spec,
         map=_map(spec.get("map", {}), f"{key}.map"),
+        isolation=isolation,
+        timeout=spec.get("timeout"),
     )
 
 

@@ -69,6 +69,8 @@ class ComponentConfig:
     interface: Literal["auto", "model_exchange", "co_simulation"] = "auto"
     solver_given: bool = False  # whether the config asks for our integrator (``solver:``)
     map: dict[str, VariableMap] = field(default_factory=dict)  # our name -> FMU variable
+    isolation: Literal["none", "process"] = "none"  # "process": the FMU in a child process
+    timeout: float | None = None  # seconds per call into an isolated FMU; None: no limit
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,415 @@
+"""An FMU slave in a child process (``isolation: process``): a crash or a hang is reported.
+
+The child is a fresh interpreter (``python -c``, like multiprocessing's "spawn": never a fork
+of this process, which has threads and loaded FMUs; no ``__main__`` re-import, no resource
+tracker). It builds the real FMU slave with ``create_fmu_slave`` (map and start values
+included) and serves the Slave protocol over a socket pair, one round trip per call, with
+small binary messages (an opcode byte, packed floats, raw float64 values; handle arrays are
+sent once and then named by a number). The parent waits for each reply at most ``timeout``
+seconds (``None``: no limit; the first call of each kind gets ``WARMUP_ALLOWANCE`` more, for
+one-time costs such as compiling the integrator) and turns
+
+- no answer in time into ``SimulationError("FMU component 'x' did not answer do_step within
+  5 s at t = 1.23 s (killed)")`` after SIGKILLing the child;
+- the child's death into ``SimulationError("FMU component 'x' crashed in do_step at t =
+  1.23 s (child process died with SIGSEGV)")``;
+- an exception in the child into the same exception type with the same message (an
+  ``FmuCallError`` keeps its FMU log lines).
+
+The FMU is extracted into a folder this process creates (the child's temp dir), which this
+process removes once the child is gone, however it ended. The child ignores SIGINT (the
+master stops between steps and ends it) and exits if this process dies.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import pickle
+import select
+import shutil
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import traceback
+import weakref
+from collections.abc import Sequence
+from importlib import import_module
+from multiprocessing.connection import Connection
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..config.model import ComponentConfig
+from ..errors import FmracError, FmuError, SimulationError
+from .base import Slave, Variable
+
+STARTUP_TIMEOUT = 60.0  # s for the child's interpreter to start and import (not FMU code)
+END_TIMEOUT = 5.0  # s for the child to free its FMU and exit before it is killed
+# s more for the first call of each kind: one-time costs in the child (importing numba and
+# loading or compiling the compiled integrator on the first start_simulation and do_step)
+WARMUP_ALLOWANCE = 30.0
+
+# opcodes (parent -> child); replies start with _OK or _ERROR
+_INPUT_HANDLE, _OUTPUT_HANDLE, _PARAMETER = b"h", b"H", b"p"
+_SETUP, _START, _BIND, _SET, _STEP, _GET, _END = b"u", b"s", b"b", b"i", b"d", b"o", b"e"
+_READY, _OK, _ERROR = b"R", b"K", b"E"
+_TWO = struct.Struct("<dd")
+_ID = struct.Struct("<I")
+
+_CHILD = (
+    "import sys; sys.path[:] = {path!r}; "
+    "from fmrac_cosim.slaves.isolated import child_main; child_main()"
+)
+
+
+class RemoteTraceback(Exception):
+    """The child's traceback, attached as the cause of an exception re-raised here."""
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class _Child:
+    """The child process, its connection and its folder; ``stop`` is idempotent."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+        self.proc: subprocess.Popen[bytes] | None = None
+        self.conn: Connection | None = None
+        self.poller = select.poll()  # one registration; Connection.poll costs ~5 us a call
+
+    def start(self) -> None:
+        ours, theirs = socket.socketpair()
+        try:
+            env = dict(os.environ, TMPDIR=str(self.folder))
+            self.proc = subprocess.Popen(
+                [sys.executable, "-c", _CHILD.format(path=sys.path), str(theirs.fileno())],
+                pass_fds=(theirs.fileno(),),
+                stdin=subprocess.DEVNULL,
+                env=env,
+            )
+        finally:
+            theirs.close()
+        self.conn = Connection(ours.detach())
+        self.poller.register(self.conn.fileno(), select.POLLIN)
+
+    def kill(self) -> None:
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.kill()
+        self.reap(None)
+
+    def reap(self, timeout: float | None = END_TIMEOUT) -> int | None:
+        """Wait for the child (kill it after ``timeout``), close the connection."""
+        if self.conn is not None:
+            self.poller.unregister(self.conn.fileno())
+            self.conn.close()
+            self.conn = None
+        if self.proc is None:
+            return None
+        try:
+            self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+        return self.proc.returncode
+
+    def stop(self) -> None:
+        """End the child (politely if it still answers), then remove the folder."""
+        try:
+            if self.conn is not None and self.proc is not None and self.proc.poll() is None:
+                with contextlib.suppress(OSError, EOFError):
+                    self.conn.send_bytes(_END)
+                    if self.conn.poll(END_TIMEOUT):
+                        self.conn.recv_bytes()
+            self.reap()
+        finally:
+            shutil.rmtree(self.folder, ignore_errors=True)
+
+
+class IsolatedSlave(Slave):
+    """The FMU slave of ``component`` running in a child process (see the module docstring)."""
+
+    def __init__(self, component: ComponentConfig, source: Path | None) -> None:
+        self.name = component.name
+        timeout = component.timeout
+        self.timeout = None if timeout is None or timeout == math.inf else float(timeout)
+        self._timeout_ms = None if self.timeout is None else math.ceil(self.timeout * 1000)
+        self._warm: set[str] = set()  # the calls made once (the warm-up allowance is spent)
+        self._t = 0.0
+        self._bound: dict[int, tuple[np.ndarray, bytes, int]] = {}  # by identity
+        self._numbers: dict[bytes, bytes] = {}  # handles (int64 bytes) -> number in the child
+        self._child = _Child(Path(tempfile.mkdtemp(prefix="fmrac_cosim_")))
+        self._finalizer = weakref.finalize(self, self._child.stop)
+        try:
+            self._child.start()
+            self._wait_ready()
+            reply = self._call("load", pickle.dumps((component, source)))
+        except BaseException:
+            self.end_simulation()
+            raise
+        variables, description = pickle.loads(reply[1:])
+        self._variables: list[Variable] = variables
+        self._description: dict[str, object] = {
+            **description,
+            "isolation": "process",
+            "timeout": self.timeout,
+        }
+
+    def _wait_ready(self) -> None:
+        conn = self._child.conn
+        assert conn is not None
+        try:
+            if conn.poll(STARTUP_TIMEOUT) and conn.recv_bytes() == _READY:
+                return
+        except (EOFError, OSError):
+            pass
+        self._child.kill()
+        raise FmuError(
+            f"FMU component {self.name!r}: the child process did not start "
+            f"({_how_it_ended(self._child.proc)})"
+        )
+
+    # -- the round trip ---------------------------------------------------------------------------
+    def _call(self, what: str, message: bytes, t: float | None = None) -> bytes:
+        """Send ``message``, return the reply (``_OK`` + payload) or raise what went wrong."""
+        conn = self._child.conn
+        if conn is None:
+            raise self._failure(what, t, "ended")
+        try:
+            conn.send_bytes(message)
+            if self._timeout_ms is not None:
+                limit = self._limit(what)
+                if not self._child.poller.poll(limit):
+                    self._child.kill()
+                    raise self._failure(what, t, f"within {limit / 1000:g} s")
+            reply = conn.recv_bytes()
+        except (EOFError, OSError):
+            self._child.reap()
+            raise self._failure(what, t, "crash") from None
+        if reply[:1] == _OK:
+            return reply
+        raise _rebuild(reply[1:])
+
+    def _limit(self, what: str) -> int:
+        """Milliseconds to wait for the answer to ``what``."""
+        assert self._timeout_ms is not None
+        if what in self._warm:
+            return self._timeout_ms
+        self._warm.add(what)
+        return self._timeout_ms + math.ceil(WARMUP_ALLOWANCE * 1000)
+
+    def _failure(self, what: str, t: float | None, how: str) -> FmracError:
+        """The error for a child that timed out, crashed or had ended; loading happens before
+        the run, so failing there is an FmuError (exit 2), not a failed run."""
+        at = self._t if t is None else t
+        where = "" if what == "load" else f" at t = {at:.9g} s"
+        name = f"FMU component {self.name!r}"
+        if how.startswith("within"):
+            text = f"{name} did not answer {what} {how}{where} (killed)"
+        elif how == "crash":
+            text = f"{name} crashed in {what}{where} ({_how_it_ended(self._child.proc)})"
+        else:
+            text = f"{name} cannot {what}{where}: its process has ended"
+        return FmuError(text) if what == "load" else SimulationError(text, at)
+
+    # -- the Slave protocol -----------------------------------------------------------------------
+    @property
+    def variables(self) -> Sequence[Variable]:
+        return self._variables
+
+    def input_handle(self, name: str) -> int:
+        return int(self._call("input_handle", _INPUT_HANDLE + name.encode())[1:])
+
+    def output_handle(self, name: str) -> int:
+        return int(self._call("output_handle", _OUTPUT_HANDLE + name.encode())[1:])
+
+    def set_parameter(self, name: str, value: object) -> None:
+        self._call("set_parameter", _PARAMETER + pickle.dumps((name, value)))
+
+    def setup(self, start_time: float, stop_time: float) -> None:
+        self._t = start_time
+        self._call("setup", _SETUP + _TWO.pack(start_time, stop_time))
+
+    def start_simulation(self) -> None:
+        self._call("start_simulation", _START)
+
+    def _prefix(self, handles: np.ndarray, what: str) -> tuple[bytes, int]:
+        """(bound id as bytes, count) of a handle array, bound in the child on first use; the
+        master passes the same arrays every step, so they are cached by identity."""
+        hit = self._bound.get(id(handles))
+        if hit is None or hit[0] is not handles:
+            data = np.ascontiguousarray(handles, dtype=np.int64).tobytes()
+            number = self._numbers.get(data)
+            if number is None:  # a new set of handles: bind it in the child
+                number = _ID.pack(len(self._numbers))
+                self._call(what, _BIND + number + data)
+                self._numbers[data] = number
+            if len(self._bound) > 64:  # a caller making new arrays each call: do not grow
+                self._bound.clear()
+            hit = self._bound[id(handles)] = (handles, number, len(handles))
+        return hit[1], hit[2]
+
+    def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
+        number, _ = self._prefix(handles, "set_inputs")
+        data = np.ascontiguousarray(values, dtype=np.float64).tobytes()
+        self._call("set_inputs", _SET + number + data)
+
+    def do_step(self, t: float, dt: float) -> None:
+        self._call("do_step", _STEP + _TWO.pack(t, dt), t)
+        self._t = t + dt
+
+    def get_outputs(self, handles: np.ndarray) -> np.ndarray:
+        number, _ = self._prefix(handles, "get_outputs")
+        reply = self._call("get_outputs", _GET + number)
+        return np.frombuffer(reply, dtype=np.float64, offset=1).copy()
+
+    def end_simulation(self) -> None:
+        self._finalizer()
+
+    @property
+    def description(self) -> dict[str, object]:
+        return self._description
+
+
+def _how_it_ended(proc: subprocess.Popen[bytes] | None) -> str:
+    code = None if proc is None else proc.poll()
+    if code is None:
+        return "child process not started" if proc is None else "child process closed its pipe"
+    if code < 0:
+        try:
+            return f"child process died with {signal.Signals(-code).name}"
+        except ValueError:
+            return f"child process died with signal {-code}"
+    return f"child process exited with status {code}"
+
+
+def _rebuild(data: bytes) -> BaseException:
+    """The child's exception as the same type with the same message (else a SimulationError)."""
+    module, qualname, args, state, text = pickle.loads(data)
+    try:
+        cls: Any = import_module(module)
+        for part in qualname.split("."):
+            cls = getattr(cls, part)
+        if not (isinstance(cls, type) and issubclass(cls, BaseException)):
+            raise TypeError(qualname)
+        exc = cls.__new__(cls)
+        exc.args = args
+        exc.__dict__.update(state)
+    except Exception:
+        exc = SimulationError(f"{qualname}: {args[0] if args else ''}", state.get("time"))
+    exc.__cause__ = RemoteTraceback(text)
+    return exc
+
+
+# -- the child ----------------------------------------------------------------------------------
+def _pack_error(exc: BaseException) -> bytes:
+    cls = type(exc)
+    text = "".join(traceback.format_exception(exc))
+    try:
+        state = pickle.dumps((cls.__module__, cls.__qualname__, exc.args, dict(vars(exc)), text))
+        pickle.loads(state)
+        return _ERROR + state
+    except Exception:
+        message = (str(exc),)
+        return _ERROR + pickle.dumps((cls.__module__, cls.__qualname__, message, {}, text))
+
+
+def _watch_parent(parent: int) -> None:
+    """Exit if the parent dies (also while an FMU call hangs: ctypes releases the GIL)."""
+    while True:
+        time.sleep(0.5)
+        if os.getppid() != parent:
+            os._exit(3)
+
+
+def child_main() -> None:
+    """The child's entry point: ``python -c ... <fd>`` (see ``_Child.start``)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C: the master stops, then ends us
+    conn = Connection(int(sys.argv[1]))
+    threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
+    code = 0
+    try:
+        _child(conn)
+    except BaseException:  # a bug of ours: the parent reports "exited with status 1"
+        traceback.print_exc()
+        code = 1
+    # the FMU is freed: skip the interpreter's teardown (~50 ms)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def _child(conn: Connection) -> None:
+    from .fmu_factory import create_fmu_slave
+
+    conn.send_bytes(_READY)
+    try:
+        component, source = pickle.loads(conn.recv_bytes())
+    except EOFError:
+        return
+    try:
+        slave = create_fmu_slave(component, source)
+    except BaseException as exc:
+        conn.send_bytes(_pack_error(exc))
+        return
+    try:
+        conn.send_bytes(_OK + pickle.dumps((list(slave.variables), slave.description)))
+        _serve(conn, slave)
+    finally:
+        slave.end_simulation()
+
+
+def _serve(conn: Connection, slave: Slave) -> None:
+    bound: dict[bytes, np.ndarray] = {}
+    ok = _OK
+    while True:
+        try:
+            message = conn.recv_bytes()
+        except EOFError:
+            return
+        op = message[:1]
+        try:
+            if op == _SET:
+                slave.set_inputs(bound[message[1:5]], np.frombuffer(message, np.float64, -1, 5))
+                reply = ok
+            elif op == _STEP:
+                slave.do_step(*_TWO.unpack_from(message, 1))
+                reply = ok
+            elif op == _GET:
+                reply = ok + slave.get_outputs(bound[message[1:5]]).astype(np.float64).tobytes()
+            elif op == _BIND:
+                bound[message[1:5]] = np.frombuffer(message, np.int64, -1, 5).copy()
+                reply = ok
+            elif op == _INPUT_HANDLE:
+                reply = ok + str(slave.input_handle(message[1:].decode())).encode()
+            elif op == _OUTPUT_HANDLE:
+                reply = ok + str(slave.output_handle(message[1:].decode())).encode()
+            elif op == _PARAMETER:
+                slave.set_parameter(*pickle.loads(message[1:]))
+                reply = ok
+            elif op == _SETUP:
+                slave.setup(*_TWO.unpack_from(message, 1))
+                reply = ok
+            elif op == _START:
+                slave.start_simulation()
+                reply = ok
+            elif op == _END:
+                slave.end_simulation()
+                conn.send_bytes(ok)
+                return
+            else:
+                raise ValueError(f"unknown request {op!r}")
+        except Exception as exc:
+            reply = _pack_error(exc)
+        conn.send_bytes(reply)
+
+
+__all__ = ["IsolatedSlave", "RemoteTraceback"]
