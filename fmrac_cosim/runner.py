@@ -31,7 +31,7 @@ def create_slave(component: ComponentConfig, source: Path | None) -> Slave:
     key = f"components.{component.name}"
     if component.fmu is not None:
         if component.isolation == "process":
-            from .slaves.isolated import IsolatedSlave
+            from .isolation import IsolatedSlave
 
             return IsolatedSlave(component, source)
         return create_fmu_slave(component, source)

@@ -26,7 +26,7 @@ from fmrac_cosim.config.loader import load_config
 from fmrac_cosim.errors import ConfigError, FmuError
 from fmrac_cosim.fmi.instance import FmuCallError
 from fmrac_cosim.runner import build_system, run_config
-from fmrac_cosim.slaves.isolated import IsolatedSlave
+from fmrac_cosim.isolation import IsolatedSlave
 
 __all__ = ["faulty", "private_tmp"]  # fixtures shared with test_faults
 

@@ -31,25 +31,36 @@ import select
 import shutil
 import signal
 import socket
-import struct
 import subprocess
 import sys
 import tempfile
-import threading
-import time
-import traceback
 import weakref
 from collections.abc import Sequence
-from importlib import import_module
 from multiprocessing.connection import Connection
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from ..config.model import ComponentConfig
 from ..errors import FmracError, FmuError, SimulationError
-from .base import Slave, Variable
+from ..slaves.base import Slave, Variable
+from .protocol import (
+    BIND,
+    END,
+    GET,
+    ID,
+    INPUT_HANDLE,
+    OK,
+    OUTPUT_HANDLE,
+    PARAMETER,
+    READY,
+    SET,
+    SETUP,
+    START,
+    STEP,
+    TWO,
+    rebuild_error,
+)
 
 STARTUP_TIMEOUT = 60.0  # s for the child's interpreter to start and import (not FMU code)
 END_TIMEOUT = 5.0  # s for the child to free its FMU and exit before it is killed
@@ -57,24 +68,10 @@ END_TIMEOUT = 5.0  # s for the child to free its FMU and exit before it is kille
 # loading or compiling the compiled integrator on the first start_simulation and do_step)
 WARMUP_ALLOWANCE = 30.0
 
-# opcodes (parent -> child); replies start with _OK or _ERROR
-_INPUT_HANDLE, _OUTPUT_HANDLE, _PARAMETER = b"h", b"H", b"p"
-_SETUP, _START, _BIND, _SET, _STEP, _GET, _END = b"u", b"s", b"b", b"i", b"d", b"o", b"e"
-_READY, _OK, _ERROR = b"R", b"K", b"E"
-_TWO = struct.Struct("<dd")
-_ID = struct.Struct("<I")
-
 _CHILD = (
     "import sys; sys.path[:] = {path!r}; "
-    "from fmrac_cosim.slaves.isolated import child_main; child_main()"
+    "from fmrac_cosim.isolation.child import child_main; child_main()"
 )
-
-
-class RemoteTraceback(Exception):
-    """The child's traceback, attached as the cause of an exception re-raised here."""
-
-    def __str__(self) -> str:
-        return str(self.args[0])
 
 
 class _Child:
@@ -126,7 +123,7 @@ class _Child:
         try:
             if self.conn is not None and self.proc is not None and self.proc.poll() is None:
                 with contextlib.suppress(OSError, EOFError):
-                    self.conn.send_bytes(_END)
+                    self.conn.send_bytes(END)
                     if self.conn.poll(END_TIMEOUT):
                         self.conn.recv_bytes()
             self.reap()
@@ -167,7 +164,7 @@ class IsolatedSlave(Slave):
         conn = self._child.conn
         assert conn is not None
         try:
-            if conn.poll(STARTUP_TIMEOUT) and conn.recv_bytes() == _READY:
+            if conn.poll(STARTUP_TIMEOUT) and conn.recv_bytes() == READY:
                 return
         except (EOFError, OSError):
             pass
@@ -179,7 +176,7 @@ class IsolatedSlave(Slave):
 
     # -- the round trip ---------------------------------------------------------------------------
     def _call(self, what: str, message: bytes, t: float | None = None) -> bytes:
-        """Send ``message``, return the reply (``_OK`` + payload) or raise what went wrong."""
+        """Send ``message``, return the reply (``OK`` + payload) or raise what went wrong."""
         conn = self._child.conn
         if conn is None:
             raise self._failure(what, t, "ended")
@@ -194,9 +191,9 @@ class IsolatedSlave(Slave):
         except (EOFError, OSError):
             self._child.reap()
             raise self._failure(what, t, "crash") from None
-        if reply[:1] == _OK:
+        if reply[:1] == OK:
             return reply
-        raise _rebuild(reply[1:])
+        raise rebuild_error(reply[1:])
 
     def _limit(self, what: str) -> int:
         """Milliseconds to wait for the answer to ``what``."""
@@ -226,20 +223,20 @@ class IsolatedSlave(Slave):
         return self._variables
 
     def input_handle(self, name: str) -> int:
-        return int(self._call("input_handle", _INPUT_HANDLE + name.encode())[1:])
+        return int(self._call("input_handle", INPUT_HANDLE + name.encode())[1:])
 
     def output_handle(self, name: str) -> int:
-        return int(self._call("output_handle", _OUTPUT_HANDLE + name.encode())[1:])
+        return int(self._call("output_handle", OUTPUT_HANDLE + name.encode())[1:])
 
     def set_parameter(self, name: str, value: object) -> None:
-        self._call("set_parameter", _PARAMETER + pickle.dumps((name, value)))
+        self._call("set_parameter", PARAMETER + pickle.dumps((name, value)))
 
     def setup(self, start_time: float, stop_time: float) -> None:
         self._t = start_time
-        self._call("setup", _SETUP + _TWO.pack(start_time, stop_time))
+        self._call("setup", SETUP + TWO.pack(start_time, stop_time))
 
     def start_simulation(self) -> None:
-        self._call("start_simulation", _START)
+        self._call("start_simulation", START)
 
     def _prefix(self, handles: np.ndarray, what: str) -> tuple[bytes, int]:
         """(bound id as bytes, count) of a handle array, bound in the child on first use; the
@@ -249,8 +246,8 @@ class IsolatedSlave(Slave):
             data = np.ascontiguousarray(handles, dtype=np.int64).tobytes()
             number = self._numbers.get(data)
             if number is None:  # a new set of handles: bind it in the child
-                number = _ID.pack(len(self._numbers))
-                self._call(what, _BIND + number + data)
+                number = ID.pack(len(self._numbers))
+                self._call(what, BIND + number + data)
                 self._numbers[data] = number
             if len(self._bound) > 64:  # a caller making new arrays each call: do not grow
                 self._bound.clear()
@@ -260,15 +257,15 @@ class IsolatedSlave(Slave):
     def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
         number, _ = self._prefix(handles, "set_inputs")
         data = np.ascontiguousarray(values, dtype=np.float64).tobytes()
-        self._call("set_inputs", _SET + number + data)
+        self._call("set_inputs", SET + number + data)
 
     def do_step(self, t: float, dt: float) -> None:
-        self._call("do_step", _STEP + _TWO.pack(t, dt), t)
+        self._call("do_step", STEP + TWO.pack(t, dt), t)
         self._t = t + dt
 
     def get_outputs(self, handles: np.ndarray) -> np.ndarray:
         number, _ = self._prefix(handles, "get_outputs")
-        reply = self._call("get_outputs", _GET + number)
+        reply = self._call("get_outputs", GET + number)
         return np.frombuffer(reply, dtype=np.float64, offset=1).copy()
 
     def end_simulation(self) -> None:
@@ -289,127 +286,3 @@ def _how_it_ended(proc: subprocess.Popen[bytes] | None) -> str:
         except ValueError:
             return f"child process died with signal {-code}"
     return f"child process exited with status {code}"
-
-
-def _rebuild(data: bytes) -> BaseException:
-    """The child's exception as the same type with the same message (else a SimulationError)."""
-    module, qualname, args, state, text = pickle.loads(data)
-    try:
-        cls: Any = import_module(module)
-        for part in qualname.split("."):
-            cls = getattr(cls, part)
-        if not (isinstance(cls, type) and issubclass(cls, BaseException)):
-            raise TypeError(qualname)
-        exc = cls.__new__(cls)
-        exc.args = args
-        exc.__dict__.update(state)
-    except Exception:
-        exc = SimulationError(f"{qualname}: {args[0] if args else ''}", state.get("time"))
-    exc.__cause__ = RemoteTraceback(text)
-    return exc
-
-
-# -- the child ----------------------------------------------------------------------------------
-def _pack_error(exc: BaseException) -> bytes:
-    cls = type(exc)
-    text = "".join(traceback.format_exception(exc))
-    try:
-        state = pickle.dumps((cls.__module__, cls.__qualname__, exc.args, dict(vars(exc)), text))
-        pickle.loads(state)
-        return _ERROR + state
-    except Exception:
-        message = (str(exc),)
-        return _ERROR + pickle.dumps((cls.__module__, cls.__qualname__, message, {}, text))
-
-
-def _watch_parent(parent: int) -> None:
-    """Exit if the parent dies (also while an FMU call hangs: ctypes releases the GIL)."""
-    while True:
-        time.sleep(0.5)
-        if os.getppid() != parent:
-            os._exit(3)
-
-
-def child_main() -> None:
-    """The child's entry point: ``python -c ... <fd>`` (see ``_Child.start``)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C: the master stops, then ends us
-    conn = Connection(int(sys.argv[1]))
-    threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
-    code = 0
-    try:
-        _child(conn)
-    except BaseException:  # a bug of ours: the parent reports "exited with status 1"
-        traceback.print_exc()
-        code = 1
-    # the FMU is freed: skip the interpreter's teardown (~50 ms)
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
-
-
-def _child(conn: Connection) -> None:
-    from .fmu_factory import create_fmu_slave
-
-    conn.send_bytes(_READY)
-    try:
-        component, source = pickle.loads(conn.recv_bytes())
-    except EOFError:
-        return
-    try:
-        slave = create_fmu_slave(component, source)
-    except BaseException as exc:
-        conn.send_bytes(_pack_error(exc))
-        return
-    try:
-        conn.send_bytes(_OK + pickle.dumps((list(slave.variables), slave.description)))
-        _serve(conn, slave)
-    finally:
-        slave.end_simulation()
-
-
-def _serve(conn: Connection, slave: Slave) -> None:
-    bound: dict[bytes, np.ndarray] = {}
-    ok = _OK
-    while True:
-        try:
-            message = conn.recv_bytes()
-        except EOFError:
-            return
-        op = message[:1]
-        try:
-            if op == _SET:
-                slave.set_inputs(bound[message[1:5]], np.frombuffer(message, np.float64, -1, 5))
-                reply = ok
-            elif op == _STEP:
-                slave.do_step(*_TWO.unpack_from(message, 1))
-                reply = ok
-            elif op == _GET:
-                reply = ok + slave.get_outputs(bound[message[1:5]]).astype(np.float64).tobytes()
-            elif op == _BIND:
-                bound[message[1:5]] = np.frombuffer(message, np.int64, -1, 5).copy()
-                reply = ok
-            elif op == _INPUT_HANDLE:
-                reply = ok + str(slave.input_handle(message[1:].decode())).encode()
-            elif op == _OUTPUT_HANDLE:
-                reply = ok + str(slave.output_handle(message[1:].decode())).encode()
-            elif op == _PARAMETER:
-                slave.set_parameter(*pickle.loads(message[1:]))
-                reply = ok
-            elif op == _SETUP:
-                slave.setup(*_TWO.unpack_from(message, 1))
-                reply = ok
-            elif op == _START:
-                slave.start_simulation()
-                reply = ok
-            elif op == _END:
-                slave.end_simulation()
-                conn.send_bytes(ok)
-                return
-            else:
-                raise ValueError(f"unknown request {op!r}")
-        except Exception as exc:
-            reply = _pack_error(exc)
-        conn.send_bytes(reply)
-
-
-__all__ = ["IsolatedSlave", "RemoteTraceback"]
