@@ -9,16 +9,11 @@ Checks that need an FMU's or slave's variables belong to the system builder.
 from __future__ import annotations
 
 import copy
-import json
 import math
 import os
 from collections.abc import Sequence
-from importlib import resources
 from pathlib import Path
-from typing import Any, NoReturn
-
-import yaml
-from jsonschema import Draft202012Validator, ValidationError
+from typing import Any
 
 from .model import (
     AlgorithmConfig,
@@ -30,29 +25,18 @@ from .model import (
     VariableMap,
     VariableRef,
 )
-from .overrides import StrictLoader, apply_overrides, config_error, did_you_mean
+from .overrides import apply_overrides, config_error, did_you_mean
+from .validation import SCHEMA, Invalid, check_schema, fail, read_yaml, show
 
-SCHEMA: dict[str, Any] = json.loads(
-    resources.files(__package__).joinpath("schema.json").read_text()
-)
-_VALIDATOR = Draft202012Validator(SCHEMA)
 _TOLERANCE = 1e-9  # relative, for "a whole multiple of step_size"
-_TYPE_NAMES = {
-    "number": "a number",
-    "integer": "an integer",
-    "string": "a string",
-    "boolean": "true or false",
-    "array": "a list",
-    "object": "a mapping",
-}
 _FMU_ONLY = ("start_values", "solver", "interface", "map", "isolation", "timeout")
 
 
 def load_config(path: str | Path, overrides: Sequence[str] = ()) -> RunConfig:
     """Read, validate and type the YAML config at ``path``, after ``--set`` ``overrides``."""
     try:
-        document = _read_document(Path(path))
-    except _Invalid as error:
+        document = read_yaml(Path(path))
+    except Invalid as error:
         raise config_error(path, error.key, error.problem) from None
     return _build(document, Path(os.path.abspath(path)), overrides, str(path))
 
@@ -61,11 +45,11 @@ def read_document(path: str | Path) -> dict[str, Any]:
     """The YAML document at ``path`` as written (no defaults filled in), for tools such as
     sweeps that build many configs from it with ``config_from_dict(document, path, ...)``."""
     try:
-        document = _read_document(Path(path))
-    except _Invalid as error:
+        document = read_yaml(Path(path))
+    except Invalid as error:
         raise config_error(path, error.key, error.problem) from None
     if not isinstance(document, dict):
-        kind = f"{type(document).__name__} {_show(document)}"
+        kind = f"{type(document).__name__} {show(document)}"
         problem = f"expected a mapping (stop_time, step_size, components, ...), got {kind}"
         raise config_error(path, "", problem)
     return document
@@ -79,123 +63,6 @@ def config_from_dict(
     return _build(document, source, overrides, str(source) if source else None)
 
 
-class _Invalid(Exception):
-    """A problem at ``key``; ``_build`` turns it into a ConfigError naming the file."""
-
-    def __init__(self, key: str, problem: str) -> None:
-        super().__init__(key, problem)
-        self.key, self.problem = key, problem
-
-
-def _fail(key: str, problem: str) -> NoReturn:
-    raise _Invalid(key, problem)
-
-
-# -- YAML -------------------------------------------------------------------------------------
-def _read_document(path: Path) -> Any:
-    """The parsed YAML document of ``path`` (any type; an empty file is an error)."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        _fail("", f"file not found: {os.path.abspath(path)}")
-    except UnicodeDecodeError as exc:
-        _fail("", f"expected UTF-8 text, got byte {exc.object[exc.start]:#x} at {exc.start}")
-    except (OSError, ValueError) as exc:
-        _fail("", f"cannot read the file ({exc})")
-    try:
-        document = yaml.load(text, Loader=StrictLoader)  # noqa: S506 - a SafeLoader subclass
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        _fail(where, f"invalid YAML: {exc.problem or exc.context}")
-    except yaml.reader.ReaderError as exc:
-        line = text.count("\n", 0, exc.position) + 1
-        _fail(f"line {line}", f"invalid YAML: character {chr(exc.character)!r} is not allowed")
-    except yaml.YAMLError as exc:
-        _fail("", f"invalid YAML: {' '.join(str(exc).split())}")
-    except RecursionError:
-        _fail("", "invalid YAML: nested too deeply")
-    if document is None:
-        _fail("", "empty file; expected a mapping with stop_time, step_size and components")
-    return document
-
-
-# -- schema -----------------------------------------------------------------------------------
-def _check_schema(document: dict[str, Any]) -> None:
-    """Raise the most relevant schema violation (the shallowest, unknown keys first)."""
-    errors = list(_VALIDATOR.iter_errors(document))
-    if errors:
-        _fail(*_explain(min(errors, key=_relevance)))
-
-
-def _relevance(error: ValidationError) -> tuple[int, int]:
-    """Sort key: shallower errors first; at one depth, unknown keys, then missing, then type."""
-    order = {"additionalProperties": 0, "required": 1, "type": 2}
-    return len(error.absolute_path), order.get(str(error.validator), 3)
-
-
-def _explain(error: ValidationError) -> tuple[str, str]:
-    """``(key path, problem)`` for one jsonschema error, phrased from the schema."""
-    path = list(error.absolute_path)
-    schema, instance = error.schema, error.instance
-    if _is_name_error(error):
-        return _key_path([*path, str(instance)]), f"invalid name; expected {_expected(schema)}"
-    if error.validator == "additionalProperties":
-        known = schema.get("properties", {})
-        extra = next(key for key in instance if key not in known)
-        return _key_path([*path, str(extra)]), "unknown key" + did_you_mean(extra, known)
-    if error.validator == "required":
-        missing = next(key for key in schema["required"] if key not in instance)
-        expected = _expected(schema["properties"][missing])
-        return _key_path([*path, missing]), f"required key missing; expected {expected}"
-    problem = f"expected {_expected(schema)}, got {_show(instance)}"
-    if error.validator == "enum" and isinstance(instance, str):
-        close = did_you_mean(instance, schema["enum"])
-        problem += close if close.startswith("; did") else ""
-    return _key_path(path), problem
-
-
-def _is_name_error(error: ValidationError) -> bool:
-    """Whether ``error`` is about a mapping key (from ``propertyNames``), not a value."""
-    keywords = list(error.absolute_schema_path)
-    if "propertyNames" not in keywords:
-        return False
-    last = len(keywords) - 1 - keywords[::-1].index("propertyNames")
-    return all(keyword == "$ref" for keyword in keywords[last + 1 : -1])
-
-
-def _expected(schema: dict[str, Any]) -> str:
-    """What ``schema`` accepts, in words: ``a number > 0``, ``one of rk4, cvode, scipy``."""
-    ref = schema.get("$ref", "")
-    if ref.startswith("#/$defs/"):
-        schema = SCHEMA["$defs"][ref.removeprefix("#/$defs/")]
-    if "x-expected" in schema:
-        return schema["x-expected"]
-    if "enum" in schema:
-        return "one of " + ", ".join(map(str, schema["enum"]))
-    types = schema.get("type", [])
-    text = " or ".join(_TYPE_NAMES[t] for t in ([types] if isinstance(types, str) else types))
-    for keyword, sign in (("exclusiveMinimum", ">"), ("minimum", ">=")):
-        if keyword in schema:
-            text += f" {sign} {schema[keyword]}"
-    if schema.get("minItems") or schema.get("minLength"):
-        text = text.replace("a ", "a non-empty ", 1)
-    return text or "a valid value"
-
-
-def _key_path(parts: Sequence[Any]) -> str:
-    """``components.robot.solver``, ``connections[0].from``."""
-    text = ""
-    for part in parts:
-        text += f"[{part}]" if isinstance(part, int) and not isinstance(part, bool) else f".{part}"
-    return text.lstrip(".")
-
-
-def _show(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
 # -- building the typed config ----------------------------------------------------------------
 def _build(
     document: Any, source: Path | None, overrides: Sequence[str], shown: str | None
@@ -204,13 +71,13 @@ def _build(
     applied: dict[str, str] = {}
     try:
         if not isinstance(document, dict):
-            kind = f"{type(document).__name__} {_show(document)}"
-            _fail("", f"expected a mapping (stop_time, step_size, components, ...), got {kind}")
+            kind = f"{type(document).__name__} {show(document)}"
+            fail("", f"expected a mapping (stop_time, step_size, components, ...), got {kind}")
         document = copy.deepcopy(document)
         applied = apply_overrides(document, overrides, SCHEMA["properties"])
-        _check_schema(document)
+        check_schema(document)
         return _typed(document, source)
-    except _Invalid as error:
+    except Invalid as error:
         raise config_error(shown, error.key, error.problem + _set_by(error.key, applied)) from None
     except RecursionError:
         problem = "nested too deeply, or refers to itself through a YAML alias"
@@ -233,7 +100,7 @@ def _typed(doc: dict[str, Any], source: Path | None) -> RunConfig:
     names = list(components)
     bound = _number(doc.get("divergence_bound", 1e6))
     if math.isnan(bound):
-        _fail("divergence_bound", "expected a number > 0, got nan")
+        fail("divergence_bound", "expected a number > 0, got nan")
     algorithm = _algorithm(doc.get("algorithm", {}), names)
     name = doc.get("name", source.stem if source else "run")
     raw = copy.deepcopy(doc) | {"name": name, "start_time": start, "stop_time": stop}
@@ -270,7 +137,7 @@ def _number(value: Any) -> float:
 def _finite(value: Any, key: str) -> float:
     number = _number(value)
     if not math.isfinite(number):
-        _fail(key, f"expected a finite number, got {_show(value)}")
+        fail(key, f"expected a finite number, got {show(value)}")
     return number
 
 
@@ -281,16 +148,16 @@ def _timing(doc: dict[str, Any]) -> tuple[float, float, float, float]:
     step = _finite(doc["step_size"], "step_size")
     interval = _finite(doc.get("output_interval", step), "output_interval")
     if stop <= start:
-        _fail("stop_time", f"expected a number > start_time ({start!r}), got {stop!r}")
+        fail("stop_time", f"expected a number > start_time ({start!r}), got {stop!r}")
     span = stop - start
     if not _whole_multiple(span, step):
         steps = f"{step!r} ({span / step:.6g} steps)"
-        _fail("step_size", f"expected a divisor of stop_time - start_time ({span!r}), got {steps}")
+        fail("step_size", f"expected a divisor of stop_time - start_time ({span!r}), got {steps}")
     if interval < step:
-        _fail("output_interval", f"expected a number >= step_size ({step!r}), got {interval!r}")
+        fail("output_interval", f"expected a number >= step_size ({step!r}), got {interval!r}")
     if not _whole_multiple(interval, step):
         steps = f"{interval!r} ({interval / step:.6g} steps)"
-        _fail("output_interval", f"expected a whole multiple of step_size ({step!r}), got {steps}")
+        fail("output_interval", f"expected a whole multiple of step_size ({step!r}), got {steps}")
     return start, stop, step, interval
 
 
@@ -307,21 +174,21 @@ def _component(name: str, spec: dict[str, Any], folder: Path) -> ComponentConfig
     key = f"components.{name}"
     if ("fmu" in spec) == ("type" in spec):
         got = "both" if "fmu" in spec else "neither"
-        _fail(key, f"expected exactly one of 'fmu' (FMU file) or 'type' (Python slave), got {got}")
+        fail(key, f"expected exactly one of 'fmu' (FMU file) or 'type' (Python slave), got {got}")
     if "type" in spec:
         for misplaced in (k for k in _FMU_ONLY if k in spec):
             if misplaced in ("isolation", "timeout"):
-                _fail(f"{key}.{misplaced}", "only FMU components can be isolated")
-            _fail(f"{key}.{misplaced}", "only for FMU components; a Python slave takes parameters")
+                fail(f"{key}.{misplaced}", "only FMU components can be isolated")
+            fail(f"{key}.{misplaced}", "only for FMU components; a Python slave takes parameters")
         return ComponentConfig(name=name, type=spec["type"], parameters=spec.get("parameters", {}))
     if "parameters" in spec:
-        _fail(f"{key}.parameters", "only for Python slaves; an FMU's parameters go in start_values")
+        fail(f"{key}.parameters", "only for Python slaves; an FMU's parameters go in start_values")
     interface = spec.get("interface", "auto")
     if interface == "co_simulation" and "solver" in spec:
-        _fail(f"{key}.solver", "only for Model Exchange; got interface co_simulation")
+        fail(f"{key}.solver", "only for Model Exchange; got interface co_simulation")
     isolation = spec.get("isolation", "none")
     if "timeout" in spec and isolation != "process":
-        _fail(f"{key}.timeout", "needs isolation: process")
+        fail(f"{key}.timeout", "needs isolation: process")
     return ComponentConfig(
         name=name,
         fmu=_fmu_path(spec["fmu"], folder, f"{key}.fmu"),
@@ -342,7 +209,7 @@ def _map(spec: dict[str, Any], key: str) -> dict[str, VariableMap]:
         entry = VariableMap(item) if isinstance(item, str) else _mapping(item, f"{key}.{ours}")
         for other, known in mapping.items():
             if known.name == entry.name:
-                _fail(f"{key}.{ours}", f"{entry.name!r} is already mapped to {other!r}")
+                fail(f"{key}.{ours}", f"{entry.name!r} is already mapped to {other!r}")
         mapping[ours] = entry
     return mapping
 
@@ -362,7 +229,7 @@ def _fmu_path(text: str, folder: Path, key: str) -> Path:
     except (OSError, ValueError):
         exists = False
     if not exists:
-        _fail(key, f"file not found: {path}")
+        fail(key, f"file not found: {path}")
     return path
 
 
@@ -374,7 +241,7 @@ def _refresh_bundled_fmu(path: Path, key: str) -> None:
     try:
         refresh_bundled(path)
     except (FmracError, OSError) as exc:
-        _fail(key, f"cannot build the bundled FMU {path.name}: {exc}")
+        fail(key, f"cannot build the bundled FMU {path.name}: {exc}")
 
 
 def _solver(spec: dict[str, Any], key: str) -> SolverConfig:
@@ -395,7 +262,7 @@ def _reference(text: str, key: str, names: Sequence[str]) -> VariableRef:
     """A schema-valid ``component.variable`` whose component exists."""
     ref = VariableRef.parse(text)
     if ref.component not in names:
-        _fail(key, f"unknown component {ref.component!r}{did_you_mean(ref.component, names)}")
+        fail(key, f"unknown component {ref.component!r}{did_you_mean(ref.component, names)}")
     return ref
 
 
@@ -408,7 +275,7 @@ def _connections(items: list[dict[str, str]], names: Sequence[str]) -> tuple[Con
         if target in driven:
             j, other = driven[target]
             problem = f"{target} is already driven by {other} (connections[{j}])"
-            _fail(f"connections[{i}].to", f"{problem}; expected one source, got also {source}")
+            fail(f"connections[{i}].to", f"{problem}; expected one source, got also {source}")
         driven[target] = (i, source)
     return tuple(Connection(source, target) for target, (_, source) in driven.items())
 
@@ -423,7 +290,7 @@ def _events(
         time = _finite(item["time"], f"{key}.time")
         if not span[0] <= time <= span[1]:
             within = f"[start_time, stop_time] = [{span[0]!r}, {span[1]!r}]"
-            _fail(f"{key}.time", f"expected a time in {within}, got {time!r}")
+            fail(f"{key}.time", f"expected a time in {within}, got {time!r}")
         values = {
             _reference(text, f"{key}.set.{text}", names): value
             for text, value in item["set"].items()
@@ -440,7 +307,7 @@ def _outputs(spec: dict[str, Any], names: Sequence[str]) -> tuple[VariableRef, .
     for i, text in enumerate(spec["variables"]):
         ref = _reference(text, f"output.variables[{i}]", names)
         if ref in refs:
-            _fail(f"output.variables[{i}]", f"{ref} is listed twice; expected each variable once")
+            fail(f"output.variables[{i}]", f"{ref} is listed twice; expected each variable once")
         refs.append(ref)
     return tuple(refs)
 
@@ -451,12 +318,12 @@ def _algorithm(spec: dict[str, Any], names: Sequence[str]) -> AlgorithmConfig:
     for i, name in enumerate(order):
         key = f"algorithm.order[{i}]"
         if name not in names:
-            _fail(key, f"unknown component {name!r}{did_you_mean(name, names)}")
+            fail(key, f"unknown component {name!r}{did_you_mean(name, names)}")
         if name in order[:i]:
-            _fail(key, f"{name!r} is listed twice; expected every component exactly once")
+            fail(key, f"{name!r} is listed twice; expected every component exactly once")
     missing = [name for name in names if name not in order]
     if missing:
-        _fail(
+        fail(
             "algorithm.order",
             f"missing {', '.join(map(repr, missing))}; expected every component exactly once",
         )
