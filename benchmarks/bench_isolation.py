@@ -21,9 +21,9 @@ import numpy as np
 
 from fmrac_cosim.build import build_fmu, ensure_fmu
 from fmrac_cosim.config.model import ComponentConfig
+from fmrac_cosim.isolation import IsolatedSlave
 from fmrac_cosim.slaves.base import Slave
 from fmrac_cosim.slaves.fmu_factory import create_fmu_slave
-from fmrac_cosim.isolation import IsolatedSlave
 
 ROOT = Path(__file__).resolve().parent.parent
 H = 1e-3

@@ -1,13 +1,22 @@
-"""The fast path (fmrac_cosim.fast) against the generic path on the robot FMU.
+"""The fast path (fmrac_cosim.fast) against the generic path: the same numbers, 0 difference.
 
-Short FMRAC and RAC runs at 1 kHz with the payload's time event inside the horizon, for sign
-(stick-slip, state events) and tanh friction: every recorded column agrees to 1e-12 (in
-memory and in the CSV files). The first run compiles the kernels (about 15 s cold; numba's
-cache makes later runs fast).
+The robot FMU (FMI 2 and 3, Model Exchange and a Co-Simulation build of it) with the built-in
+controllers, Jacobi and another Gauss-Seidel order, scenario events; the test models under
+linear maps (vendor-style names and units), with state and time events, discrete inputs set
+by events; the pythonfmu VendorRobot (CS); kernel slaves (tests/user_kernels.py). Every
+recorded column agrees to 1e-12 (measured: 0.0). The first run compiles the kernels (about
+15 s cold; numba's cache makes later runs fast).
 """
 
 from __future__ import annotations
 
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -16,34 +25,62 @@ from fmpy.util import read_csv
 
 pytest.importorskip("numba")
 
-from fmrac_cosim.config.loader import load_config  # noqa: E402
+from fmrac_cosim.build import build_fmu  # noqa: E402
+from fmrac_cosim.config.loader import config_from_dict, load_config, read_document  # noqa: E402
+from fmrac_cosim.config.model import RunConfig  # noqa: E402
 from fmrac_cosim.fast import FastPathUnsupported, run_fast  # noqa: E402
 from fmrac_cosim.fast.control import einsum_sum15  # noqa: E402
-from fmrac_cosim.runner import run_config  # noqa: E402
+from fmrac_cosim.runner import RunReport, run_config  # noqa: E402
 
-CONFIGS = Path(__file__).resolve().parents[1] / "configs" / "1khz"
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = ROOT / "configs" / "1khz"
 SHORT = ["stop_time=1.5", "robot.payload_time=0.7"]
 
 
 def _max_difference(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> float:
-    return max(float(np.max(np.abs(a[name] - b[name]))) for name in b)
+    return max((float(np.max(np.abs(a[n] - b[n]), initial=0.0)) for n in b), default=0.0)
 
 
+def agree(cfg: RunConfig, outdir: Path | None = None) -> tuple[RunReport, RunReport]:
+    """Run ``cfg`` on both paths; assert the same outcome and the same recorded values."""
+    generic = run_config(cfg, outdir and outdir / "generic", progress=False, path="generic")
+    fast = run_config(cfg, outdir and outdir / "fast", progress=False, path="fast")
+    assert generic.path == "generic" and fast.path == "fast"
+    g, f = generic.outcome, fast.outcome
+    assert (f.status, f.message, f.steps_done) == (g.status, g.message, g.steps_done)
+    np.testing.assert_array_equal(fast.result.time, generic.result.time)
+    assert set(fast.result.outputs) == set(generic.result.outputs)
+    assert _max_difference(fast.result.outputs, generic.result.outputs) <= 1e-12
+    return generic, fast
+
+
+def robot_config(config: str = "payload_fmrac.yaml", **changes: object) -> RunConfig:
+    """A short 1 kHz robot config with the payload's time event inside the horizon."""
+    document = read_document(CONFIGS / config)
+    document["stop_time"] = 1.5
+    robot = document["components"]["robot"]
+    robot["start_values"]["payload_time"] = 0.7
+    for key, value in changes.items():
+        if key in ("fmu", "interface", "start_values"):
+            robot[key] = value if key != "start_values" else robot[key] | value
+        else:
+            document[key] = value
+    if changes.get("interface") == "co_simulation":
+        del robot["solver"]
+    return config_from_dict(document, CONFIGS / config)
+
+
+# -- the robot --------------------------------------------------------------------------------
 @pytest.mark.parametrize(
     ("config", "coulomb"),
     [("payload_fmrac.yaml", 0), ("payload_fmrac.yaml", 2), ("payload_rac.yaml", 0)],
 )
 def test_fast_and_generic_paths_agree(tmp_path: Path, config: str, coulomb: int) -> None:
     cfg = load_config(CONFIGS / config, [*SHORT, f"robot.coulomb={coulomb}"])
-    generic = run_config(cfg, tmp_path / "generic", progress=False, path="generic")
-    fast = run_fast(cfg, tmp_path / "fast", progress=False)
-    assert generic.outcome.ok and fast.outcome.ok, fast.outcome.message
-    assert generic.path == "generic" and "path: generic" in Path(generic.metadata).read_text()
-    assert fast.path == "fast" and fast.n_events >= 1  # the payload's time event at least
-    assert fast.outcome.steps_done == generic.outcome.steps_done == cfg.n_steps
-    np.testing.assert_array_equal(fast.result.time, generic.result.time)
-    assert set(fast.result.outputs) == set(generic.result.outputs)
-    assert _max_difference(fast.result.outputs, generic.result.outputs) <= 1e-12
+    generic, fast = agree(cfg, tmp_path)
+    assert "path: generic" in Path(generic.metadata).read_text()
+    assert fast.n_events >= 1  # the payload's time event at least
+    assert fast.outcome.steps_done == cfg.n_steps
     g, f = read_csv(str(generic.csv)), read_csv(str(fast.csv))
     assert f.dtype.names == g.dtype.names and len(f) == len(g) == cfg.n_steps + 1
     names = g.dtype.names
@@ -52,22 +89,257 @@ def test_fast_and_generic_paths_agree(tmp_path: Path, config: str, coulomb: int)
     assert fast.result["robot.m2_effective"][-1] == 4.0  # the payload's time event happened
 
 
-def test_divergence_is_reported_like_the_generic_path(tmp_path: Path) -> None:
+@pytest.mark.parametrize("config", ["payload_fmrac.yaml", "payload_rac.yaml"])
+def test_fmi3_robot(robot_fmu3: Path, config: str) -> None:
+    cfg = robot_config(config, fmu=str(robot_fmu3), start_values={"coulomb": 2})
+    generic, fast = agree(cfg)
+    assert generic.outcome.ok and fast.result["robot.m2_effective"][-1] == 4.0
+
+
+@pytest.mark.parametrize(
+    "algorithm",
+    [{"type": "jacobi"}, {"type": "gauss_seidel", "order": ["robot", "reference", "ctrl"]}],
+)
+def test_coupling_algorithms(tmp_path: Path, algorithm: dict) -> None:
+    generic, fast = agree(robot_config(algorithm=algorithm), tmp_path)
+    assert fast.outcome.ok
+    meta = Path(fast.metadata).read_text()
+    assert f"type: {algorithm['type']}" in meta and "path: fast" in meta
+
+
+@pytest.fixture(scope="module")
+def robot_cs(tmp_path_factory: pytest.TempPathFactory) -> Callable[[int], Path]:
+    """The robot model built with Co-Simulation too (plant_models/common/cosim.h, 1 substep)."""
+    out = tmp_path_factory.mktemp("robot_cs")
+
+    def build(version: int) -> Path:
+        model = out / f"v{version}" / "TwoLinkRobot"
+        shutil.copytree(ROOT / "plant_models" / "TwoLinkRobot", model)
+        config_h = model / "config.h"
+        identifier = '#define MODEL_IDENTIFIER "TwoLinkRobot"'
+        extra = "\n#define HAS_CO_SIMULATION 1\n#define CS_SUBSTEPS 1"
+        config_h.write_text(config_h.read_text().replace(identifier, identifier + extra))
+        xml = model / f"FMI{version}" / "modelDescription.xml"
+        text = xml.read_text()
+        closed = "</ModelExchange>" in text  # FMI 2: with source files; FMI 3: empty
+        pattern = r"<ModelExchange.*?</ModelExchange>" if closed else r"<ModelExchange[^>]*/>"
+        me = re.search(pattern, text, re.S)
+        assert me is not None
+        cs = (
+            me.group(0)
+            .replace("ModelExchange", "CoSimulation")
+            .replace('completedIntegratorStepNotNeeded="true"', "")
+            .replace('needsCompletedIntegratorStep="false"', "")
+        )
+        xml.write_text(text.replace(me.group(0), me.group(0) + "\n  " + cs))
+        return build_fmu(model, version, out / f"v{version}")
+
+    return build
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_robot_as_co_simulation(robot_cs: Callable[[int], Path], version: int) -> None:
+    cfg = robot_config(fmu=str(robot_cs(version)), interface="co_simulation")
+    generic, fast = agree(cfg)
+    assert fast.outcome.ok and fast.n_events == 0  # the FMU handles its events itself
+
+
+def test_scenario_events_on_controller_and_reference(tmp_path: Path) -> None:
+    events = [
+        {"time": 0.3, "set": {"ctrl.delta": 0.3, "ctrl.span": 1.2}},
+        {"time": 0.9, "set": {"reference.signal": "step", "reference.amplitude": 0.5}},
+    ]
+    generic, fast = agree(robot_config(events=events), tmp_path)
+    assert fast.outcome.ok
+    assert fast.result["reference.r1"][-1] == 0.5  # the step reference after the event
+
+
+def test_divergence_is_reported_like_the_generic_path() -> None:
     cfg = load_config(CONFIGS / "payload_fmrac.yaml", ["stop_time=0.5", "divergence_bound=1.0"])
-    generic = run_config(cfg, None, progress=False, path="generic")
-    fast = run_fast(cfg, None, progress=False)
-    assert generic.path == "generic" and fast.path == "fast"
-    assert generic.outcome.status == fast.outcome.status == "diverged"
-    assert generic.outcome.message == fast.outcome.message  # the same time and signal
-    assert fast.outcome.end_time == pytest.approx(generic.outcome.end_time, abs=cfg.step_size)
+    generic, fast = agree(cfg)
+    assert generic.outcome.status == "diverged"  # the same time and signal
 
 
-def test_unsupported_configs_raise_before_writing(tmp_path: Path) -> None:
-    cfg = load_config(CONFIGS / "payload_fmrac.yaml", ["stop_time=0.1", "algorithm.type=jacobi"])
-    with pytest.raises(FastPathUnsupported, match="Gauss-Seidel"):
+# -- vendor-style FMUs ------------------------------------------------------------------------
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("interface", ["model_exchange", "co_simulation"])
+def test_event_models(test_model_fmu: Callable[..., Path], version: int, interface: str) -> None:
+    """BouncingBall (state events) and TimeEvents (time events) on both interfaces."""
+    for name, substeps, stop in (("BouncingBall", 10, 3.0), ("TimeEvents", 3, 2.0)):
+        component: dict = {"fmu": str(test_model_fmu(name, version)), "interface": interface}
+        if interface == "model_exchange":
+            component["solver"] = {"method": "rk4", "substeps": substeps}
+        document = {"stop_time": stop, "step_size": 0.01, "components": {"m": component}}
+        document["output"] = {"variables": ["m.h", "m.v"] if name == "BouncingBall" else ["m.x"]}
+        generic, fast = agree(config_from_dict(document))
+        assert fast.outcome.ok
+        assert interface == "co_simulation" or fast.n_events >= 5
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_mapped_fmus_kernel_and_events(test_model_fmu: Callable[..., Path], version: int) -> None:
+    """LagME (ME) and Lag (CS) under scale/offset maps, fed by a kernel low-pass; events set a
+    kernel input and parameter and an FMU input."""
+    lag_map = {
+        "u_mV": {"name": "u", "scale": 1000.0, "unit": "mV"},
+        "y_mV": {"name": "y", "scale": 1000.0, "offset": 3.0, "unit": "mV"},
+    }
+    cs_map = {"v_in": {"name": "u", "scale": 0.001, "unit": "mV"}, "v_out": {"name": "y"}}
+    components = {
+        "lag": {"fmu": str(test_model_fmu("LagME", version)), "map": lag_map},
+        "cs": {"fmu": str(test_model_fmu("Lag", version)), "map": cs_map},
+        "src": {"type": "user_kernels:LowPass", "parameters": {"tau": 0.2, "u": 1000.0}},
+    }
+    components["lag"]["solver"] = {"method": "rk4", "substeps": 2}
+    document = {
+        "stop_time": 2.0,
+        "step_size": 0.01,
+        "components": components,
+        "connections": [
+            {"from": "src.y", "to": "lag.u_mV"},
+            {"from": "lag.y_mV", "to": "cs.v_in"},
+        ],
+        "events": [
+            {"time": 0.5, "set": {"src.u": 2000.0, "src.tau": 0.1}},
+            {"time": 1.0, "set": {"src.u": 500.0}},
+        ],
+    }
+    generic, fast = agree(config_from_dict(document))
+    assert fast.outcome.ok and fast.result["lag.y_mV"][-1] > 503.0
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("interface", ["model_exchange", "co_simulation"])
+def test_discrete_inputs_set_by_events(
+    test_model_fmu: Callable[..., Path], version: int, interface: str
+) -> None:
+    """Logic's Integer and Boolean inputs changed by events (ME: in event mode, re-synced)."""
+    component: dict = {"fmu": str(test_model_fmu("Logic", version)), "interface": interface}
+    if interface == "model_exchange":
+        component["solver"] = {"method": "rk4", "substeps": 2}
+    events = [
+        {"time": 0.25, "set": {"m.n": 3}},
+        {"time": 0.5, "set": {"m.enable": False}},
+        {"time": 0.75, "set": {"m.enable": True, "m.n": -2}},
+    ]
+    document = {"stop_time": 1.0, "step_size": 0.01, "components": {"m": component}}
+    document |= {"output": {"variables": ["m.x"]}, "events": events}
+    generic, fast = agree(config_from_dict(document))
+    assert fast.result["m.x"][-1] == pytest.approx(0.25 + 0.75 - 0.5, abs=1e-12)
+
+
+@pytest.fixture(scope="module")
+def vendor_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """tests/vendor/VendorRobot.py built by pythonfmu (as tests/test_vendor_fmu.py does)."""
+    builder = pytest.importorskip("pythonfmu.builder")
+    out = tmp_path_factory.mktemp("vendor")
+    cwd = os.getcwd()
+    try:
+        os.chdir(out)
+        fmu = builder.FmuBuilder.build_FMU(ROOT / "tests" / "vendor" / "VendorRobot.py", dest=out)
+        return Path(fmu).resolve()
+    finally:
+        os.chdir(cwd)
+
+
+def test_pythonfmu_vendor_robot(vendor_fmu: Path) -> None:
+    """A Python-implemented CS FMU called from compiled code (numba holds the GIL; the FMU's
+    binary takes it again, which is allowed)."""
+    from test_vendor_fmu import CONFIG, VENDOR_MAP, paper_document
+
+    document = paper_document(0.3)
+    document["components"]["robot"] |= {"fmu": str(vendor_fmu), "map": VENDOR_MAP}
+    generic, fast = agree(config_from_dict(document, CONFIG))
+    assert fast.outcome.ok and np.ptp(fast.result["robot.q1"]) > 0.0
+
+
+# -- kernel slaves ----------------------------------------------------------------------------
+def _pd_document() -> dict:
+    document = read_document(CONFIGS / "payload_fmrac.yaml")
+    document["stop_time"] = 1.0
+    document["components"]["ctrl"] = {"type": "user_kernels:RobotPD", "parameters": {"kp": 50.0}}
+    used = ("ctrl.q1", "ctrl.dq1", "ctrl.q2", "ctrl.dq2", "ctrl.qm1", "ctrl.qm2")
+    document["connections"] = [
+        c for c in document["connections"] if c["to"] in used or c["from"].startswith("ctrl.")
+    ]
+    document["output"]["variables"] = [
+        v for v in document["output"]["variables"] if not v.startswith("ctrl.us")
+        and not v.startswith("ctrl.theta")
+    ]  # fmt: skip
+    return document
+
+
+def test_kernel_slave_controls_the_robot() -> None:
+    document = _pd_document()
+    document["events"] = [{"time": 0.5, "set": {"ctrl.kd": 5.0}}]
+    generic, fast = agree(config_from_dict(document, CONFIGS / "payload_fmrac.yaml"))
+    assert fast.outcome.ok and np.ptp(fast.result["ctrl.tau1"]) > 1.0
+
+
+def test_kernel_failure_is_reported_like_the_generic_path() -> None:
+    document = _pd_document()
+    failing = {"type": "user_kernels:Failing", "parameters": {"fail_at": 0.25}}
+    document["components"]["bad"] = failing
+    document["algorithm"]["order"].append("bad")
+    generic, fast = agree(config_from_dict(document, CONFIGS / "payload_fmrac.yaml"))
+    assert fast.outcome.status == "failed" and "returned status 3" in fast.outcome.message
+
+
+@pytest.mark.parametrize(("crash", "sig"), [(1, signal.SIGSEGV), (2, signal.SIGABRT)])
+def test_rows_survive_a_crashing_fmu(
+    test_model_fmu: Callable[..., Path], tmp_path: Path, crash: int, sig: signal.Signals
+) -> None:
+    """The rows formatted in the current chunk are written before the process dies."""
+    fmu = test_model_fmu("Faulty", 2)
+    config = tmp_path / "f.yaml"
+    values = f"{{crash: {crash}, fail_time: 0.5}}"
+    lines = ["name: f", "stop_time: 1.0", "step_size: 0.1", "components:"]
+    config.write_text("\n".join([*lines, f"  f: {{fmu: {fmu}, start_values: {values}}}", ""]))
+    command = [sys.executable, "-m", "fmrac_cosim", "run", str(config), "-o", str(tmp_path)]
+    proc = subprocess.run([*command, "--path", "fast"], capture_output=True, text=True)
+    assert proc.returncode == -sig, proc.stderr
+    data = read_csv(str(tmp_path / "f.csv"))
+    np.testing.assert_allclose(data["time"], np.arange(5) * 0.1)
+    np.testing.assert_allclose(data["f.x"], data["time"], atol=1e-12)
+
+
+# -- what falls back --------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("component", "change", "reason"),
+    [
+        ("robot", {"solver": {"method": "cvode"}}, "solver 'cvode'"),
+        ("ctrl", {"type": "pd", "parameters": {}}, "built-in 'pd' slave"),
+        ("robot", {"isolation": "process"}, "isolation 'process'"),
+    ],
+)
+def test_unsupported_configs_raise_before_writing(
+    tmp_path: Path, component: str, change: dict, reason: str
+) -> None:
+    document = read_document(CONFIGS / "payload_fmrac.yaml")
+    document["stop_time"] = 0.1
+    document["components"][component] |= change
+    cfg = config_from_dict(document, CONFIGS / "payload_fmrac.yaml")
+    with pytest.raises(FastPathUnsupported, match=re.escape(reason)):
         run_fast(cfg, tmp_path, progress=False)
     assert not list(tmp_path.iterdir())
     assert issubclass(FastPathUnsupported, NotImplementedError)
+
+
+def test_unsupported_after_build_falls_back(test_model_fmu: Callable[..., Path]) -> None:
+    """An Integer signal, a Python slave without a kernel and an event to a table signal."""
+    logic = {"fmu": str(test_model_fmu("Logic", 2)), "solver": {"method": "rk4"}}
+    document = {"stop_time": 0.1, "step_size": 0.01, "components": {"m": logic}}
+    document["output"] = {"variables": ["m.x", "m.twice"]}
+    with pytest.raises(FastPathUnsupported, match="m.twice is Integer"):
+        run_fast(config_from_dict(document), None, progress=False)
+    assert run_config(config_from_dict(document), None, progress=False).path == "generic"
+    ramp = {"stop_time": 0.1, "step_size": 0.01, "components": {"r": {"type": "user_slaves:Ramp"}}}
+    with pytest.raises(FastPathUnsupported, match="without a compiled kernel"):
+        run_fast(config_from_dict(ramp), None, progress=False)
+    cfg = robot_config(events=[{"time": 0.5, "set": {"reference.signal": "sines"}}])
+    with pytest.raises(FastPathUnsupported, match="reference.signal = 'sines'"):
+        run_fast(cfg, None, progress=False)
+    assert run_config(cfg, None, progress=False).path == "generic"
 
 
 def test_einsum_order_is_numpy_s() -> None:

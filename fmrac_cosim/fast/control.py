@@ -114,9 +114,9 @@ def _fmrac_link(fp, phi, xz, i, x, xm, r, aux) -> None:  # noqa: ANN001
         for k in range(5):
             zk = x[k] if k < 4 else r[i]
             v_xz = xi[j] * zk
-            xz[i, j, k] = v_xz
-            th = v_xz * gain + phi[i, j, k]
-            p_xz[5 * j + k] = v_xz * phi[i, j, k]
+            xz[15 * i + 5 * j + k] = v_xz
+            th = v_xz * gain + phi[15 * i + 5 * j + k]
+            p_xz[5 * j + k] = v_xz * phi[15 * i + 5 * j + k]
             p_th[5 * j + k] = th * th
     aux[4 + i] = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]
     aux[6 + i] = einsum_sum15(p_xz)
@@ -125,7 +125,9 @@ def _fmrac_link(fp, phi, xz, i, x, xm, r, aux) -> None:  # noqa: ANN001
 
 @njit(cache=True)
 def fmrac_step(fp, phi, xz, aux, x, xm, r, h, out) -> None:  # noqa: ANN001
-    """u_k and the 12 FMRAC outputs into ``out`` from the sample; then φ advanced by ``h``."""
+    """u_k and the 12 FMRAC outputs into ``out`` from the sample; then φ advanced by ``h``.
+
+    ``phi`` and ``xz`` are (2, 3, 5) arrays flattened (C order)."""
     for i in range(2):
         _fmrac_link(fp, phi, xz, i, x, xm, r, aux)
     x_x = x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3]
@@ -157,7 +159,7 @@ def fmrac_step(fp, phi, xz, aux, x, xm, r, h, out) -> None:  # noqa: ANN001
             a = h * fp[F_GI + i] * aux[i]
             for j in range(3):
                 for k in range(5):
-                    phi[i, j, k] += a * xz[i, j, k]
+                    phi[15 * i + 5 * j + k] += a * xz[15 * i + 5 * j + k]
 
 
 @njit(cache=True)
@@ -166,14 +168,14 @@ def _sat(v: float) -> float:
 
 
 @njit(cache=True)
-def rac_step(cp, theta, x, y_ref, h, out) -> None:  # noqa: ANN001
-    """u_k and the 6 RAC outputs into ``out`` (``y_ref``: the reference outputs); θ̂ advanced."""
+def rac_step(cp, theta, x, xm, ddqm, h, out) -> None:  # noqa: ANN001
+    """u_k and the 6 RAC outputs into ``out`` (``xm``, ``ddqm``: the reference); θ̂ advanced."""
     q1, dq1, q2, dq2 = x[0], x[1], x[2], x[3]
     lam1, lam2 = cp[C_LAM], cp[C_LAM + 1]
-    e1, e2 = q1 - y_ref[0], q2 - y_ref[2]
-    de1, de2 = dq1 - y_ref[1], dq2 - y_ref[3]
-    dqr0, dqr1 = y_ref[1] - lam1 * e1, y_ref[3] - lam2 * e2
-    ddqr0, ddqr1 = y_ref[6] - lam1 * de1, y_ref[7] - lam2 * de2
+    e1, e2 = q1 - xm[0], q2 - xm[2]
+    de1, de2 = dq1 - xm[1], dq2 - xm[3]
+    dqr0, dqr1 = xm[1] - lam1 * e1, xm[3] - lam2 * e2
+    ddqr0, ddqr1 = ddqm[0] - lam1 * de1, ddqm[1] - lam2 * de2
     s1, s2 = dq1 - dqr0, dq2 - dqr1
     l2, gl = cp[C_L] ** 2, cp[C_G] * cp[C_L]
     c1, c2, s2n = math.cos(q1), math.cos(q2), math.sin(q2)

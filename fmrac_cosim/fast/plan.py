@@ -1,11 +1,11 @@
-"""What the fast path supports, checked on a RunConfig and its built system, as flat arrays.
+"""What the fast path supports: a RunConfig and its built system, checked node by node.
 
-Supported: three components, an FMI 2 Model Exchange FMU with our RK4 (the plant), a
-``reference_model`` slave (``tracking`` or ``step`` signal) and an ``fmrac`` (triangular
-memberships) or ``rac`` controller, wired the standard way (plant states -> controller,
-reference outputs -> controller by the same names, tau1/tau2 -> two plant Real inputs),
-Gauss-Seidel in the order controller, plant, reference, no scenario events, no variable
-maps. Anything else raises :class:`FastPathUnsupported` saying why.
+A node is one component: an FMU (FMI 2 or 3) as Model Exchange with our ``rk4`` or as
+Co-Simulation, optionally under a linear ``map`` (:class:`~fmrac_cosim.slaves.mapped.MappedSlave`);
+the built-in ``reference_model`` (``tracking`` or ``step`` signal), ``fmrac`` (triangular
+memberships) and ``rac`` slaves; a :class:`~fmrac_cosim.slaves.kernel.KernelSlave`. Any wiring,
+Gauss-Seidel in any order or Jacobi, scenario events. FMU signals (connected or recorded) must
+be Real/Float64 scalars. Anything else raises :class:`FastPathUnsupported` saying why.
 """
 
 from __future__ import annotations
@@ -15,18 +15,25 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config.model import RunConfig
-from ..control.fmrac import FMRAC_OUTPUTS, Fmrac
-from ..control.rac import RAC_OUTPUTS
+from ..control.fmrac import Fmrac
 from ..errors import FmracError
+from ..master.execution import Action
 from ..master.system import System
+from ..slaves.base import Slave
+from ..slaves.controllers import FmracSlave, RacSlave, ReferenceModelSlave
+from ..slaves.fmu_common import FmuSlave
+from ..slaves.fmu_cs import CoSimulationSlave
+from ..slaves.fmu_me import ModelExchangeSlave
+from ..slaves.kernel import KernelSlave
+from ..slaves.mapped import MappedSlave
+from ..slaves.registry import BUILTIN_SLAVES
 from . import control as k
 
-REFERENCE_OUTPUTS = ("qm1", "dqm1", "qm2", "dqm2", "r1", "r2", "ddqm1", "ddqm2")
-PLANT_TO_CTRL = ("q1", "dq1", "q2", "dq2")
-REF_TO_CTRL = {
-    "fmrac": ("qm1", "dqm1", "qm2", "dqm2", "r1", "r2"),
-    "rac": ("qm1", "dqm1", "qm2", "dqm2", "ddqm1", "ddqm2"),
-}
+ME, CS, REF, FMRAC, RAC, KERNEL = range(6)
+PYTHON_KINDS = {"reference_model": REF, "fmrac": FMRAC, "rac": RAC}
+_PYTHON_CLASSES = {ReferenceModelSlave: REF, FmracSlave: FMRAC, RacSlave: RAC}
+_SIGNALS = ("tracking", "step")
+_REAL = ("Real", "Float64")
 
 
 class FastPathUnsupported(FmracError, NotImplementedError):
@@ -38,124 +45,123 @@ class FastPathUnsupported(FmracError, NotImplementedError):
 
 
 @dataclass
-class LoopPlan:
-    """Names, value references and parameter vectors of a supported closed loop."""
+class Node:
+    """One component as the compiled loop sees it."""
 
-    robot: str
-    reference: str
-    ctrl: str
-    kind: str  # "fmrac" or "rac"
-    vr_in: np.ndarray  # plant outputs the controller samples (q1, dq1, q2, dq2 order)
-    vr_tau: np.ndarray  # plant inputs of tau1, tau2
-    vr_rec: np.ndarray  # recorded plant variables
-    colsrc: np.ndarray  # per recorded column: (0 plant | 1 reference | 2 ctrl, index)
-    cp: np.ndarray
-    rp: np.ndarray
-    check_ref: np.ndarray  # reference outputs the generic path holds (connected or recorded)
-    check_ctrl: np.ndarray  # controller outputs it holds
+    name: str
+    kind: int  # ME, CS, REF, FMRAC, RAC or KERNEL
+    slave: Slave  # as the system holds it (mapped or not)
+    fmu: FmuSlave | None = None  # the FMU slave under a map, or the slave itself
+    mapped: MappedSlave | None = None
+
+    @property
+    def version(self) -> int:
+        return self.fmu.archive.fmi_version if self.fmu is not None else 0
 
 
-def _require(condition: bool, reason: str) -> None:
+def require(condition: bool, reason: str) -> None:
+    """Raise FastPathUnsupported("fast path: <reason>") unless ``condition``."""
     if not condition:
         raise FastPathUnsupported(f"fast path: {reason}")
 
 
-def _roles(config: RunConfig) -> tuple[str, str, str, str]:
-    comps = config.components
-    _require(len(comps) == 3, "needs exactly three components (plant, reference, controller)")
-    fmus = [n for n, c in comps.items() if c.fmu is not None]
-    refs = [n for n, c in comps.items() if c.type == "reference_model"]
-    ctrls = [n for n, c in comps.items() if c.type in ("fmrac", "rac")]
-    _require(len(fmus) == len(refs) == len(ctrls) == 1, "needs one FMU, reference, controller")
-    robot, reference, ctrl = fmus[0], refs[0], ctrls[0]
-    rc = comps[robot]
-    _require(rc.solver.method == "rk4" and rc.interface != "co_simulation", "needs ME + rk4")
-    _require(not rc.map, "variable maps are not supported")
-    _require(not config.events, "scenario events are not supported")
-    alg = config.algorithm
-    order = list(alg.order) or list(comps)
-    _require(alg.type == "gauss_seidel", "needs Gauss-Seidel coupling")
-    _require(order == [ctrl, robot, reference], "needs the order controller, plant, reference")
-    return robot, reference, ctrl, comps[ctrl].type or ""
-
-
-def _wiring(config: RunConfig, robot: str, reference: str, ctrl: str, kind: str) -> dict:
-    """Plant variable names: ``in`` (sampled, q1..dq2 order) and ``tau`` (tau1, tau2)."""
-    links = {(str(c.source), str(c.target)) for c in config.connections}
-    plant_in = {}
-    plant_tau = {}
-    for c in config.connections:
-        if c.source.component == robot and c.target.component == ctrl:
-            plant_in[c.target.variable] = c.source.variable
-        elif c.source.component == ctrl and c.target.component == robot:
-            plant_tau[c.source.variable] = c.target.variable
-    expected = len(PLANT_TO_CTRL) + len(REF_TO_CTRL[kind]) + 2
-    _require(len(links) == len(config.connections) == expected, "non-standard connections")
-    _require(sorted(plant_in) == sorted(PLANT_TO_CTRL), "plant -> controller must be q1..dq2")
-    _require(sorted(plant_tau) == ["tau1", "tau2"], "controller -> plant must be tau1, tau2")
-    for name in REF_TO_CTRL[kind]:
-        _require((f"{reference}.{name}", f"{ctrl}.{name}") in links, f"missing {name} link")
-    return {
-        "in": [plant_in[n] for n in PLANT_TO_CTRL],
-        "tau": [plant_tau["tau1"], plant_tau["tau2"]],
-    }
-
-
 def check_config(config: RunConfig) -> None:
     """The checks that need no built system (cheap: no FMU is loaded)."""
-    robot, reference, ctrl, kind = _roles(config)
-    _wiring(config, robot, reference, ctrl, kind)
+    require(config.algorithm.type in ("gauss_seidel", "jacobi"), "unknown coupling algorithm")
+    for name, c in config.components.items():
+        isolation = getattr(c, "isolation", None)
+        require(
+            isolation in (None, "none"),
+            f"component {name!r} has isolation {isolation!r} (the FMU runs in another process)",
+        )
+        if c.fmu is None:
+            kind = c.type or ""
+            require(
+                kind in PYTHON_KINDS or kind not in BUILTIN_SLAVES,
+                f"component {name!r}: the built-in {kind!r} slave has no compiled kernel "
+                "(supported: reference_model, fmrac, rac and KernelSlave subclasses)",
+            )
+        elif c.interface != "co_simulation" and c.solver_given:
+            require(
+                c.solver.method == "rk4",
+                f"component {name!r}: solver {c.solver.method!r} (only rk4 is compiled)",
+            )
 
 
-def make_plan(config: RunConfig, system: System) -> LoopPlan:
-    """The plan for ``config`` (already built into ``system``); FastPathUnsupported if not."""
-    robot, reference, ctrl, kind = _roles(config)
-    wiring = _wiring(config, robot, reference, ctrl, kind)
-    plant = system.slaves[robot]
-    _require(getattr(plant, "kind", "") == "model_exchange", "the plant must run as ME")
-    _require(plant.archive.fmi_version == 2, "only FMI 2 FMUs for now")
-    md_vars = {v.name: v for v in plant.archive.model_description.modelVariables}
-
-    def vrs(names: list[str]) -> np.ndarray:
-        for n in names:
-            _require(md_vars[n].type == "Real", f"plant variable {n} is not Real")
-        return np.array([md_vars[n].valueReference for n in names], dtype=np.uint32)
-
-    rec_names, colsrc = [], []
-    ctrl_outputs = FMRAC_OUTPUTS if kind == "fmrac" else RAC_OUTPUTS
-    outputs = {reference: REFERENCE_OUTPUTS, ctrl: ctrl_outputs}
-    for ref in system.recorded:
-        if ref.component == robot:
-            colsrc.append((0, len(rec_names)))
-            rec_names.append(ref.variable)
-        else:
-            source = 1 if ref.component == reference else 2
-            colsrc.append((source, outputs[ref.component].index(ref.variable)))
-    return LoopPlan(
-        robot, reference, ctrl, kind,
-        vrs(wiring["in"]), vrs(wiring["tau"]), vrs(rec_names),
-        np.array(colsrc, dtype=np.int64).reshape(-1, 2),
-        controller_vector(system.slaves[ctrl], kind),
-        reference_vector(system.slaves[reference]),
-        _held(config, system, reference, REFERENCE_OUTPUTS),
-        _held(config, system, ctrl, ctrl_outputs),
-    )  # fmt: skip
+def make_nodes(config: RunConfig, system: System, actions: list[Action]) -> list[Node]:
+    """The nodes of ``system`` in its slave order; FastPathUnsupported if one is not supported."""
+    nodes = [_node(name, system.slaves[name]) for name in system.names]
+    for i, node in enumerate(nodes):
+        if node.fmu is not None:
+            _check_fmu_signals(node, system, i)
+    for a in actions:
+        _check_action(nodes[system.names.index(a.component)], a)
+    return nodes
 
 
-def _held(config: RunConfig, system: System, name: str, outputs: tuple[str, ...]) -> np.ndarray:
-    """Indices of ``name``'s outputs that are connected or recorded (what is checked)."""
-    used = {c.source.variable for c in config.connections if c.source.component == name}
-    used |= {r.variable for r in system.recorded if r.component == name}
-    return np.array(sorted(outputs.index(v) for v in used), dtype=np.int64)
+def _node(name: str, slave: Slave) -> Node:
+    """The node of an FMU slave (mapped or not) or of a Python slave."""
+    mapped = slave if isinstance(slave, MappedSlave) else None
+    inner = mapped.inner if mapped is not None else slave
+    require(mapped is None or type(mapped) is MappedSlave, f"{name!r}: unknown slave wrapper")
+    if type(inner) is ModelExchangeSlave:
+        method = inner.solver.method
+        require(method == "rk4", f"component {name!r}: solver {method!r} (only rk4 is compiled)")
+        return Node(name, ME, slave, inner, mapped)
+    if type(inner) is CoSimulationSlave:
+        return Node(name, CS, slave, inner, mapped)
+    require(mapped is None, f"component {name!r}: a map on a slave that is not an FMU")
+    return _python_node(name, slave)
 
 
-def controller_vector(slave: object, kind: str) -> np.ndarray:
+def _python_node(name: str, slave: Slave) -> Node:
+    """A built-in controller or reference model, or a kernel slave."""
+    kind = _PYTHON_CLASSES.get(type(slave))
+    if kind is None and isinstance(slave, KernelSlave):
+        plain = all(getattr(type(slave), m) is getattr(KernelSlave, m) for m in ("do_step", "step"))
+        require(plain, f"component {name!r}: a KernelSlave that overrides do_step or step")
+        kind = KERNEL
+    require(
+        kind is not None,
+        f"component {name!r}: {type(slave).__name__} is a Python slave without a compiled "
+        "kernel (supported: reference_model, fmrac, rac and KernelSlave subclasses)",
+    )
+    if kind == REF:
+        signal = slave.p["signal"]  # type: ignore[attr-defined]
+        require(signal in _SIGNALS, f"component {name!r}: reference signal {signal!r}")
+    if kind == FMRAC:
+        membership = slave.params.membership  # type: ignore[attr-defined]
+        require(membership == "triangular", f"component {name!r}: {membership!r} memberships")
+    return Node(name, kind, slave)
+
+
+def _check_fmu_signals(node: Node, system: System, i: int) -> None:
+    """Connected and recorded variables of an FMU node must be Real/Float64 scalars."""
+    port = system.ports[i]
+    assert node.fmu is not None
+    md_vars = node.fmu._md_vars
+    for h in [*port.output_handles.tolist(), *port.input_handles.tolist()]:
+        v = md_vars[h]
+        scalar = not hasattr(v, "element")
+        require(v.type in _REAL and scalar, f"{node.name}.{v.name} is {v.type}, not a Real scalar")
+
+
+def _check_action(node: Node, action: Action) -> None:
+    """Scenario events must keep the node within what the fast path runs."""
+    what = f"event at step {action.k} sets {node.name}.{action.variable} = {action.value!r}"
+    if node.kind == REF and action.variable == "signal":
+        require(action.value in _SIGNALS, what)
+    if node.kind == FMRAC and action.variable == "membership":
+        require(action.value == "triangular", what)
+
+
+def controller_vector(slave: object, kind: int) -> np.ndarray:
     """The flat parameter vector of an FmracSlave/RacSlave (see fast.control)."""
     p = slave.params  # type: ignore[attr-defined]
-    if kind == "rac":
+    if kind == RAC:
         v = [*p.lam, *p.kd, *p.gamma, *p.d0, *p.delta, p.sigma0, p.M0]
         return np.array([*v, p.plant.l, p.plant.g, p.plant.kv1, p.plant.kv2], dtype=float)
-    _require(p.membership == "triangular", "only triangular memberships")
+    require(p.membership == "triangular", "only triangular memberships")
     b = p.bounds
     pm = Fmrac(p).P  # P as the generic path computes it (scipy's Lyapunov solve)
     v = [*p.gamma_p, *p.gamma_i, *p.delta, *np.ravel(pm).tolist(), *b.b_lower, *b.b_coupling]
@@ -167,7 +173,7 @@ def controller_vector(slave: object, kind: str) -> np.ndarray:
 def reference_vector(slave: object) -> np.ndarray:
     """The flat parameter vector of a ReferenceModelSlave (tracking or step signal)."""
     p = slave.p  # type: ignore[attr-defined]
-    _require(p["signal"] in ("tracking", "step"), "only tracking and step reference signals")
+    require(p["signal"] in _SIGNALS, "only tracking and step reference signals")
     model = slave.model  # type: ignore[attr-defined]
     a0, a1 = model.params.a_m
     sig = slave.signal  # type: ignore[attr-defined]
@@ -177,3 +183,30 @@ def reference_vector(slave: object) -> np.ndarray:
     return np.array(
         [a0, a1, model.params.b_m, model.substeps, kind, amp[0], amp[1], step_time], dtype=float
     )
+
+
+@dataclass
+class StandardLoop:
+    """The paper's closed loop by role, with its compiled parameter vectors (for the C floor
+    of benchmarks/floor, which runs exactly this loop)."""
+
+    robot: str
+    reference: str
+    ctrl: str
+    kind: str  # "fmrac" or "rac"
+    cp: np.ndarray  # the controller's parameter vector
+    rp: np.ndarray  # the reference model's
+
+
+def make_plan(config: RunConfig, system: System) -> StandardLoop:
+    """The roles of a plant FMU, a reference_model and an fmrac/rac controller in ``system``."""
+    by_type = {c.type: n for n, c in config.components.items() if c.fmu is None}
+    fmus = [n for n, c in config.components.items() if c.fmu is not None]
+    ctrl = by_type.get("fmrac") or by_type.get("rac")
+    require(len(config.components) == 3 and len(fmus) == 1, "not the three-component loop")
+    require(ctrl is not None and "reference_model" in by_type, "not the three-component loop")
+    kind = config.components[ctrl].type or ""
+    slave, reference = system.slaves[ctrl], by_type["reference_model"]
+    cp = controller_vector(slave, FMRAC if kind == "fmrac" else RAC)
+    rp = reference_vector(system.slaves[reference])
+    return StandardLoop(fmus[0], reference, ctrl, kind, cp, rp)

@@ -1,9 +1,11 @@
 """``run_fast``: a supported config through the compiled loop, same observers and report.
 
 The slaves are built and initialised by the generic code (so start values, initialisation
-and the first event iteration are the generic path's); then :func:`loop.run_chunk` drives the
-FMU through its C functions in batches of output rows, and Python only hands the rows to the
-observers (CSV, metadata, recorder, progress bar).
+and the first event iteration are the generic path's); then :func:`loop.run_chunk` drives
+the nodes in batches of output rows, and Python only hands the rows to the observers (CSV,
+metadata, recorder, progress bar). A chunk ends at the step of a scenario event, which is
+applied in Python through the slave's ``set_parameter`` (as the generic path does) between
+:meth:`Network.push` and :meth:`Network.pull`; SIGINT/SIGTERM are honoured between chunks.
 """
 
 from __future__ import annotations
@@ -17,14 +19,15 @@ import numpy as np
 
 from ..config.model import RunConfig
 from ..errors import FmracError
-from ..master.execution import signals_handled
+from ..master.execution import Action, signals_handled
 from ..master.system import System
 from ..observers import MetadataWriter, Observer, ProgressBar, RunInfo, RunOutcome, RunResult
-from ..runner import RunReport, build_system, run_info
+from ..runner import RunReport, build_system, run_info, scenario_actions
 from . import loop
-from .csvfmt import ChunkCsv
-from .ffi import FMI2_FUNCTIONS, function_table
-from .plan import LoopPlan, check_config, make_plan
+from .crashsafe import crash_guard
+from .csvfmt import SINK, ChunkCsv
+from .network import Network
+from .plan import Node, check_config, make_nodes
 
 ROWS_PER_CHUNK = 4096
 
@@ -34,7 +37,7 @@ class FastRunReport(RunReport):
     """A RunReport that says which path produced it (``"fast"``)."""
 
     path: str = "fast"
-    n_events: int = 0  # event iterations the plant's integrator ran (time and state events)
+    n_events: int = 0  # event iterations the ME FMUs' integrators ran (time and state events)
 
 
 def run_fast(
@@ -47,18 +50,22 @@ def run_fast(
     """Run ``config`` on the fast path; :class:`FastPathUnsupported` if it is not supported.
 
     Same contract as :func:`fmrac_cosim.runner.run_config` (files, outcome, in-memory result),
-    but the CSV is written (and flushed) a chunk of rows at a time with ``%.17g`` numbers,
-    ``extra_observers`` see every row and the progress bar the last row of each chunk.
+    but the CSV's numbers are ``%.17g`` and it is written (and flushed) a chunk of up to
+    ``ROWS_PER_CHUNK`` rows at a time (every row recorded reaches it, even if an FMU crashes
+    the process: :mod:`.crashsafe`); ``extra_observers`` see every row and the progress bar
+    the last row of each chunk.
     """
     check_config(config)
     system = build_system(config)
     try:
-        plan = make_plan(config, system)
+        actions = scenario_actions(config, system)
+        nodes = make_nodes(config, system, actions)
     except BaseException:
         system.end_all()
         raise
-    sinks = _Sinks(config, system, plan, outdir, progress, extra_observers)
-    outcome = _execute(config, system, plan, sinks)
+    sinks = _Sinks(config, system, outdir, progress, extra_observers)
+    with crash_guard():
+        outcome = _execute(config, system, nodes, actions, sinks)
     result = sinks.result(outcome)
     return FastRunReport(outcome, result, sinks.csv_path, sinks.meta_path, "fast", sinks.n_events)
 
@@ -66,7 +73,7 @@ def run_fast(
 class _Sinks:
     """Where rows go: chunked CSV, in-memory chunks, and the row-by-row observers."""
 
-    def __init__(self, config, system, plan, outdir, progress, extra) -> None:  # noqa: ANN001
+    def __init__(self, config, system, outdir, progress, extra) -> None:  # noqa: ANN001
         self.columns = system.column_names()
         self.row_observers: list[Observer] = list(extra)
         self.progress = ProgressBar(progress)
@@ -88,13 +95,25 @@ class _Sinks:
         for obs in self.row_observers + self.others:
             obs.started(info)
 
+    @property
+    def csv_sink(self) -> tuple[np.ndarray, np.ndarray]:
+        """What the compiled loop appends rows with: (sink, byte buffer)."""
+        return SINK, self.csv.out if self.csv is not None else np.zeros(1, dtype=np.uint8)
+
+    def first_row(self, row: np.ndarray) -> None:
+        """The row at the start time (written to the CSV here; the loop writes the others)."""
+        if self.csv is not None:
+            self.csv.write(row)
+        self.rows(row[None, :])
+
     def rows(self, rows: np.ndarray) -> None:
+        """Rows of a chunk (formatted by the loop): to the CSV, the result and the observers."""
+        if self.csv is not None:
+            self.csv.flush()
         if not len(rows):
             return
         self.chunks.append(rows.copy())
         self.last_time = float(rows[-1, 0])
-        if self.csv is not None:
-            self.csv.write(rows)
         for row in rows:
             for obs in self.row_observers:
                 obs.record(float(row[0]), row[1:])
@@ -112,111 +131,103 @@ class _Sinks:
         return RunResult(data[:, 0].copy(), outputs, outcome)
 
 
-def _info(config: RunConfig, system: System, plan: LoopPlan) -> RunInfo:
-    order = [plan.ctrl, plan.robot, plan.reference]
-    return run_info(config, system, {"path": "fast", "type": "gauss_seidel", "order": order})
+def _info(config: RunConfig, system: System) -> RunInfo:
+    order = list(config.algorithm.order) or list(config.components)
+    return run_info(config, system, {"path": "fast", "type": config.algorithm.type, "order": order})
 
 
-class _Loop:
-    """The arrays of one run of the compiled loop, set up from the initialised slaves."""
+@dataclass
+class _Progress:
+    """Where the run is: steps done and the time reached (for the outcome of a failure)."""
 
-    def __init__(self, config: RunConfig, system: System, plan: LoopPlan) -> None:
-        plant = system.slaves[plan.robot]
-        model, inst = plant.model, plant.instance
-        self.plant, self.plan = plant, plan
-        self.f = function_table(inst.raw, inst.component)
-        te = np.nan if model.next_time_event is None else model.next_time_event
-        tol, substeps = plant.solver.event_tolerance, plant.solver.substeps
-        self.rs = np.array([te, tol, substeps, float(model.needs_completed_step), 0, 0, 0, 0])
-        self.w = np.zeros((9, model.nx))
-        self.w[0] = model.x
-        self.zw = np.zeros((3, model.nz))
-        self.zw[0] = model.z
-        info = np.zeros(4)
-        self.ev = (info.view(np.int32), info, np.zeros(2, dtype=np.int32))
-        fmrac = plan.kind == "fmrac"
-        ctrl = system.slaves[plan.ctrl]
-        theta = np.array(ctrl.params.theta0 if not fmrac else (0.0, 0.0), dtype=float)
-        u = np.zeros(12) if fmrac else np.array([0.0, 0.0, 0.0, 0.0, *theta])
-        r, yref, xm = np.zeros(2), np.zeros(8), np.zeros(4)  # set by first_row
-        xin = np.array([inst.get_value("Real", int(v)) for v in plan.vr_in], dtype=float)
-        aux, phi, xz = np.zeros(12), np.zeros((2, 3, 5)), np.zeros((2, 3, 5))
-        self.ctl = (0 if fmrac else 1, plan.cp, phi, xz, aux, theta, plan.rp, xm, r, yref, u, xin)
-        rec = np.zeros(plan.vr_rec.size)
-        chk = (np.arange(4), np.arange(rec.size), plan.check_ref, plan.check_ctrl)
-        self.io = (plan.vr_in, plan.vr_tau, plan.vr_rec, rec, plan.colsrc, chk)
-        self.grid = (
-            float(config.start_time), float(config.step_size), float(config.stop_time),
-            int(config.n_steps), int(config.output_every), float(config.divergence_bound),
-        )  # fmt: skip
-        self.rows = np.zeros((ROWS_PER_CHUNK, 1 + plan.colsrc.shape[0]))
-
-    def first_row(self, t0: float) -> np.ndarray:
-        """The row at the start time (time, then the recorded columns)."""
-        row = np.zeros(self.rows.shape[1])
-        if loop.start_row(self.f, self.rs, self.ctl, self.io, t0, row):
-            self.raise_fmi_error()
-        return row
-
-    def chunk(self, k: int, k_end: int) -> tuple[int, int, int]:
-        return loop.run_chunk(
-            self.f, self.rs, self.w, self.zw, self.ev, self.ctl, self.io, self.grid, self.rows,
-            k, k_end,
-        )  # fmt: skip
-
-    def raise_fmi_error(self) -> None:
-        name = FMI2_FUNCTIONS[int(self.rs[loop.S_FN]) - 1]
-        self.plant.instance.check(int(self.rs[loop.S_STATUS]), name)
+    k: int
+    t: float
 
 
-def _execute(config: RunConfig, system: System, plan: LoopPlan, sinks: _Sinks) -> RunOutcome:
-    started, t, k = wallclock.perf_counter(), config.start_time, 0
+def _execute(
+    config: RunConfig, system: System, nodes: list[Node], actions: list[Action], sinks: _Sinks
+) -> RunOutcome:
+    started = wallclock.perf_counter()
+    at = _Progress(0, config.start_time)
     stop_reason: list[str] = []
     try:
         with signals_handled(stop_reason.append):
-            status, message, t, k = _steps(config, system, plan, sinks, stop_reason)
+            status, message = _steps(config, system, nodes, actions, sinks, stop_reason, at)
     except FmracError as exc:
         status, message = "failed", str(exc)
     finally:
         system.end_all()
     wall = wallclock.perf_counter() - started
-    outcome = RunOutcome(status, t, message, wall, k, sinks.last_time)
+    outcome = RunOutcome(status, at.t, message, wall, at.k, sinks.last_time)
     sinks.finished(outcome)
     return outcome
 
 
-def _offender(row: np.ndarray, names: list[str], bound: float) -> str:
-    """The first recorded signal of the last row that is not finite or beyond the bound."""
-    for name, value in zip(names, row.tolist()):
-        if not -bound <= value <= bound:
-            what = "is not finite" if not np.isfinite(value) else f"exceeds the bound {bound:g}"
-            return f"{name} = {value!r} {what}"
-    return "a signal the run does not record left its bound"
+def _offender(system: System, bus: np.ndarray, bound: float) -> str:
+    """The first held value (system order) that is not finite or beyond the bound."""
+    j = 0
+    for name, port in zip(system.names, system.ports):
+        for output in port.output_names:
+            v = float(bus[j])
+            j += 1
+            if not abs(v) <= bound:
+                what = "is not finite" if not np.isfinite(v) else f"exceeds the bound {bound:g}"
+                return f"{name}.{output} = {v!r} {what}"
+    return "a signal left its bound"
 
 
-def _steps(config, system, plan, sinks, stop_reason):  # noqa: ANN001, ANN202
-    """Initialise, then run chunks and hand their rows to the observers."""
+def _start(config: RunConfig, system: System, nodes: list[Node]) -> Network:
+    """Initialise every slave (the generic path's code) and lay out the compiled tables."""
     for slave in system.slaves.values():
         slave.setup(config.start_time, config.stop_time)
     for slave in system.slaves.values():
         slave.start_simulation()
-    run = _Loop(config, system, plan)
-    sinks.started(_info(config, system, plan))
-    sinks.rows(run.first_row(config.start_time)[None, :])
-    k, t, n = 0, config.start_time, config.n_steps
-    while k < n and not stop_reason:
-        code, k, n_rows = run.chunk(k, n)
-        sinks.n_events = int(run.rs[loop.S_EVENTS])
-        sinks.rows(run.rows[:n_rows])
-        t = config.time_at(k)
-        if code == loop.FMI_ERROR:
-            run.raise_fmi_error()
-        if code == loop.TERMINATE:
-            return "failed", f"FMU {plan.robot!r} asked to terminate at t = {t:.9g} s", t, k
+    system.read_all_outputs()
+    return Network(config, system, nodes)
+
+
+def _apply(system: System, net: Network, actions: list[Action], t: float) -> None:
+    """Scenario actions through the slaves' set_parameter (Execution._apply), then re-sync."""
+    net.push(t)
+    for a in actions:
+        try:
+            system.slaves[a.component].set_parameter(a.variable, a.value)
+        except FmracError:
+            raise
+        except Exception as exc:
+            message = f"component {a.component!r} raised {type(exc).__name__}: {exc}"
+            raise FmracError(f"{message} at t = {t:.9g} s") from exc
+    net.pull()
+
+
+def _steps(config, system, nodes, actions, sinks, stop_reason, at):  # noqa: ANN001, ANN202
+    """Initialise, then run chunks (up to each scenario event) and hand rows to the observers."""
+    net = _start(config, system, nodes)
+    sinks.started(_info(config, system))
+    bound, n, h = config.divergence_bound, config.n_steps, config.step_size
+    if loop.diverged(net.nd, net.bus, bound):
+        return "diverged", f"diverged at t = {at.t:.9g} s: {_offender(system, net.bus, bound)}"
+    row = np.zeros(1 + net.cols.size)
+    loop.record(net.bus, net.cols, config.start_time, row)
+    sinks.first_row(row)
+    grid = (config.start_time, h, config.stop_time, n, config.output_every, bound)
+    rows, csv = np.zeros((ROWS_PER_CHUNK, 1 + net.cols.size)), sinks.csv_sink
+    by_k: dict[int, list[Action]] = {}
+    for a in actions:
+        by_k.setdefault(a.k, []).append(a)
+    while at.k < n and not stop_reason:
+        if at.k in by_k:
+            _apply(system, net, by_k[at.k], at.t)
+        k_end = min([k for k in by_k if k > at.k] + [n])
+        args = (net.net, net.busv, net.gat, grid, net.cols, csv, rows, net.err, at.k, k_end)
+        code, at.k, n_rows = loop.run_chunk(*args)
+        at.t = config.time_at(at.k)
+        sinks.n_events = net.n_events
+        sinks.rows(rows[:n_rows])
         if code == loop.DIVERGED:
-            last = run.rows[n_rows - 1, 1:] if n_rows else np.zeros(0)
-            culprit = _offender(last, system.column_names(), config.divergence_bound)
-            return "diverged", f"diverged at t = {t:.9g} s: {culprit}", t, k
+            return "diverged", f"diverged at t = {at.t:.9g} s: {_offender(system, net.bus, bound)}"
+        if code != loop.OK:
+            net.raise_error(code, h)
     if stop_reason:
-        return "interrupted", f"interrupted by {stop_reason[0]} at t = {t:.9g} s", t, k
-    return "completed", "", t, k
+        return "interrupted", f"interrupted by {stop_reason[0]} at t = {at.t:.9g} s"
+    return "completed", ""

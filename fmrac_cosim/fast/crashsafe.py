@@ -1,0 +1,91 @@
+"""Rows formatted but not yet written reach the CSV even if foreign code crashes the process.
+
+While a run is on (:func:`crash_guard`), handlers for SIGSEGV, SIGBUS, SIGFPE, SIGILL and
+SIGABRT write the bytes of ``csvfmt.SINK`` that are formatted but not written yet
+(``write(2)`` is async-signal-safe), put the previous action back and raise the signal again:
+it is delivered as the handler returns and takes its course (the process dies with it, or a
+previous handler such as faulthandler's runs), as it would without us. The handler is a
+cached numba cfunc that finds the sink, the saved actions and libc's functions by symbol
+name (registered with llvmlite at import). One run at a time uses the sink (a lock).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import signal
+import sys
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+
+import numpy as np
+from llvmlite import binding, ir
+from numba import cfunc, types
+from numba.extending import intrinsic
+
+from .csvfmt import C_BUF, C_DONE, C_FD, C_POS, SINK
+from .ffi import ccall, i64_view
+
+if sys.platform != "linux":  # _ACTION_WORDS: struct sigaction as glibc lays it out on 64-bit Linux
+    raise ImportError("the fast path's crash guard is written for Linux")
+
+SIGNALS = (signal.SIGSEGV, signal.SIGBUS, signal.SIGFPE, signal.SIGILL, signal.SIGABRT)
+_ACTION_WORDS = 19  # struct sigaction (glibc, 64-bit): handler, 128-byte mask, flags, restorer
+_OLD = np.zeros((max(SIGNALS) + 1, _ACTION_WORDS), dtype=np.int64)  # previous actions
+_LOCK = threading.Lock()
+_LIBC = ctypes.CDLL(None)
+binding.add_symbol("fmrac_fast_sink", SINK.ctypes.data)
+binding.add_symbol("fmrac_fast_old_actions", _OLD.ctypes.data)
+
+
+def _symbol(name: str) -> Callable[[], int]:
+    """A compiled ``() -> int64``: the address of the symbol ``name`` (resolved at load)."""
+
+    @intrinsic
+    def address(typingctx):  # noqa: ANN001, ANN202
+        def codegen(context, builder, signature, llargs):  # noqa: ANN001, ANN202
+            module = builder.module
+            value = module.globals.get(name) or ir.GlobalVariable(module, ir.IntType(8), name)
+            return builder.ptrtoint(value, ir.IntType(64))
+
+        return types.int64(), codegen
+
+    return address
+
+
+_sink, _old_actions = _symbol("fmrac_fast_sink"), _symbol("fmrac_fast_old_actions")
+_write, _sigaction, _raise = _symbol("write"), _symbol("sigaction"), _symbol("raise")
+
+
+@cfunc(types.void(types.int32), cache=True)
+def _handler(sig):  # noqa: ANN001, ANN202
+    s = i64_view(_sink(), 7)
+    fd = np.int32(s[C_FD])
+    while s[C_DONE] < s[C_POS]:
+        n = ccall(_write(), (fd, s[C_BUF] + s[C_DONE], s[C_POS] - s[C_DONE]))
+        if n <= 0:
+            break
+        s[C_DONE] += n
+    ccall(_sigaction(), (sig, _old_actions() + sig * 8 * _ACTION_WORDS, np.int64(0)))
+    ccall(_raise(), (sig,))  # pending until we return: then the previous action takes it
+
+
+@contextmanager
+def crash_guard() -> Iterator[None]:
+    """Install the handlers (and hold the sink) for the duration of a run."""
+    with _LOCK:
+        action = np.zeros(_ACTION_WORDS, dtype=np.int64)
+        action[0] = _handler.address
+        SINK[:] = 0  # no CSV until one is opened
+        for sig in SIGNALS:
+            _LIBC.sigaction(int(sig), ctypes.c_void_p(action.ctypes.data), _action(sig))
+        try:
+            yield
+        finally:
+            for sig in SIGNALS:
+                _LIBC.sigaction(int(sig), _action(sig), None)
+            SINK[:] = 0
+
+
+def _action(sig: int) -> ctypes.c_void_p:
+    return ctypes.c_void_p(_OLD[sig].ctypes.data)
