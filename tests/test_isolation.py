@@ -25,8 +25,8 @@ from test_faults import INTERFACES, cli_run, faulty, meta_status, private_tmp, w
 from fmrac_cosim.config.loader import load_config
 from fmrac_cosim.errors import ConfigError, FmuError
 from fmrac_cosim.fmi.instance import FmuCallError
-from fmrac_cosim.runner import build_system, run_config
 from fmrac_cosim.isolation import IsolatedSlave
+from fmrac_cosim.runner import build_system, run_config
 
 __all__ = ["faulty", "private_tmp"]  # fixtures shared with test_faults
 
