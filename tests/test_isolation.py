@@ -247,15 +247,19 @@ def start_cli(config: Path, out: Path, tmp: Path) -> subprocess.Popen[str]:
     )
 
 
+def wait_for_rows(csv: Path, size: int = 2000, seconds: float = 60) -> None:
+    """Until the run's CSV holds ``size`` bytes (the run is under way)."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline and (not csv.exists() or csv.stat().st_size < size):
+        time.sleep(0.05)
+
+
 def test_ctrl_c_interrupts_the_run_and_ends_the_child(faulty: Path, tmp_path: Path) -> None:
     """SIGINT to the whole process group (as Ctrl-C): the child ignores it, the master stops."""
     config = isolated(write_config(tmp_path, faulty, stop_time=1.0e6))
     (tmp := tmp_path / "tmp").mkdir()
     proc = start_cli(config, tmp_path / "out", tmp)
-    csv = tmp_path / "out" / "f.csv"
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and (not csv.exists() or csv.stat().st_size < 2000):
-        time.sleep(0.05)
+    wait_for_rows(tmp_path / "out" / "f.csv")
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 1
@@ -271,10 +275,7 @@ def test_the_child_exits_when_the_master_is_killed(faulty: Path, tmp_path: Path)
     config = isolated(write_config(tmp_path, faulty, stop_time=1.0e6))
     (tmp := tmp_path / "tmp").mkdir()
     proc = start_cli(config, tmp_path / "out", tmp)
-    csv = tmp_path / "out" / "f.csv"
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and (not csv.exists() or csv.stat().st_size < 2000):
-        time.sleep(0.05)
+    wait_for_rows(tmp_path / "out" / "f.csv")
     (child,) = children(proc.pid)
     proc.kill()
     proc.wait()
