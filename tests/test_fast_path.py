@@ -276,6 +276,33 @@ def test_kernel_slave_controls_the_robot() -> None:
     assert fast.outcome.ok and np.ptp(fast.result["ctrl.tau1"]) > 1.0
 
 
+def test_built_in_pd_and_signal_sources_control_the_robot() -> None:
+    """pd tracks two signal sources (a sine and a step); events change a gain and a kind."""
+    document = read_document(CONFIGS / "payload_fmrac.yaml")
+    document["stop_time"] = 1.0
+    sine = {"kind": "sine", "amplitude": 0.5, "frequency": 3.0, "offset": 0.1}
+    step = {"kind": "step", "amplitude": -0.3, "step_time": 0.25}
+    document["components"] = {
+        "robot": document["components"]["robot"],
+        "ctrl": {"type": "pd", "parameters": {"kp": [80.0, 40.0], "kd": 15.0}},
+        "ref1": {"type": "signal", "parameters": sine},
+        "ref2": {"type": "signal", "parameters": step},
+    }
+    document["connections"] = [
+        *({"from": f"robot.{v}", "to": f"ctrl.{v}"} for v in ("q1", "dq1", "q2", "dq2")),
+        {"from": "ref1.y", "to": "ctrl.qd1"},
+        {"from": "ref2.y", "to": "ctrl.qd2"},
+        {"from": "ctrl.tau1", "to": "robot.tau1"},
+        {"from": "ctrl.tau2", "to": "robot.tau2"},
+    ]
+    document["algorithm"] = {"type": "gauss_seidel", "order": ["ref1", "ref2", "ctrl", "robot"]}
+    document["events"] = [{"time": 0.5, "set": {"ctrl.kd": 5.0, "ref1.kind": "constant"}}]
+    document.pop("output", None)
+    generic, fast = agree(config_from_dict(document, CONFIGS / "payload_fmrac.yaml"))
+    assert fast.outcome.ok and np.ptp(fast.result["ctrl.tau2"]) > 1.0
+    assert fast.result["ref2.y"][-1] == -0.3 and fast.result["ref1.y"][-1] == 0.6
+
+
 def test_kernel_failure_is_reported_like_the_generic_path() -> None:
     document = _pd_document()
     failing = {"type": "user_kernels:Failing", "parameters": {"fail_at": 0.25}}
@@ -308,7 +335,7 @@ def test_rows_survive_a_crashing_fmu(
     ("component", "change", "reason"),
     [
         ("robot", {"solver": {"method": "cvode"}}, "solver 'cvode'"),
-        ("ctrl", {"type": "pd", "parameters": {}}, "built-in 'pd' slave"),
+        ("robot", {"solver": {"method": "scipy"}}, "solver 'scipy'"),
         ("robot", {"isolation": "process"}, "isolation 'process'"),
     ],
 )

@@ -203,3 +203,25 @@ def rac_step(cp, theta, x, xm, ddqm, h, out) -> None:  # noqa: ANN001
     g1, g2 = cp[C_GAMMA], cp[C_GAMMA + 1]
     theta[0] = m1 + h * (-g1 * (y11 * s1 + 0.0 * s2) - sigma * g1 * m1)
     theta[1] = m2 + h * (-g2 * (y12 * s1 + y22 * s2) - sigma * g2 * m2)
+
+
+@njit(cache=True)
+def pd_step(pp, u, y) -> None:  # noqa: ANN001
+    """``PDController.step``: ``pp = (kp1, kp2, kd1, kd2)``, ``u = q1, dq1, q2, dq2, qd1,
+    dqd1, qd2, dqd2``."""
+    y[0] = pp[0] * (u[4] - u[0]) + pp[2] * (u[5] - u[1])
+    y[1] = pp[1] * (u[6] - u[2]) + pp[3] * (u[7] - u[3])
+
+
+@njit(cache=True)
+def signal_source_value(sp, t: float) -> float:  # noqa: ANN001
+    """``SignalSource.value``: ``sp = (kind: 0 constant, 1 step, 2 sine, amplitude,
+    frequency, offset, step_time)``."""
+    kind, amplitude, frequency, offset, step_time = sp[0], sp[1], sp[2], sp[3], sp[4]
+    if kind == 0.0:
+        shape = amplitude
+    elif kind == 1.0:
+        shape = amplitude if t >= step_time else 0.0
+    else:
+        shape = amplitude * math.sin(frequency * t)
+    return offset + shape

@@ -17,10 +17,22 @@ from ..master.system import System
 from . import nodes as nd_
 from .ffi import FUNCTIONS, N_FUNCTIONS, fmu_table
 from .me import FMI_ERROR, GET_REAL, KERNEL_ERROR, RS_SIZE, S_EVENTS, S_TE, SET_REAL
-from .plan import FMRAC, KERNEL, ME, RAC, REF, Node, controller_vector, reference_vector
+from .plan import (
+    FMRAC,
+    KERNEL,
+    ME,
+    PD,
+    RAC,
+    REF,
+    SIGNAL,
+    Node,
+    controller_vector,
+    reference_vector,
+    signal_source_vector,
+)
 
-_WS = {REF: nd_.REF_WS, FMRAC: nd_.FMRAC_WS, RAC: nd_.RAC_WS}
-_PV = {REF: nd_.REF_PV, FMRAC: nd_.FMRAC_PV, RAC: nd_.RAC_PV}
+_WS = {REF: nd_.REF_WS, FMRAC: nd_.FMRAC_WS, RAC: nd_.RAC_WS, PD: nd_.PD_WS, SIGNAL: 0}
+_PV = {REF: nd_.REF_PV, FMRAC: nd_.FMRAC_PV, RAC: nd_.RAC_PV, PD: nd_.PD_PV, SIGNAL: nd_.SIGNAL_PV}
 
 
 def _address(a: np.ndarray) -> int:
@@ -190,9 +202,13 @@ class Network:
         elif node.kind == FMRAC:
             self._ws(i, 30)[:] = s.controller.phi.ravel()  # type: ignore[attr-defined]
             self.pv[o : o + nd_.FMRAC_PV] = controller_vector(s, FMRAC)
-        else:
+        elif node.kind == RAC:
             self._ws(i, 2)[:] = s.controller.theta  # type: ignore[attr-defined]
             self.pv[o : o + nd_.RAC_PV] = controller_vector(s, RAC)
+        elif node.kind == PD:
+            self.pv[o : o + nd_.PD_PV] = (*s.kp, *s.kd)  # type: ignore[attr-defined]
+        else:
+            self.pv[o : o + nd_.SIGNAL_PV] = signal_source_vector(s)
 
     # -- outcomes -------------------------------------------------------------------------------
     @property

@@ -23,18 +23,25 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .control import fmrac_step, rac_step, reference_advance, reference_outputs
+from .control import (
+    fmrac_step,
+    pd_step,
+    rac_step,
+    reference_advance,
+    reference_outputs,
+    signal_source_value,
+)
 from .ffi import ccall, f64_view
 from .me import DO_STEP, FMI_ERROR, GET_REAL, KERNEL_ERROR, OK, S_FN, S_STATUS, SET_REAL, me_advance
-from .plan import CS, FMRAC, KERNEL, ME, RAC, REF
+from .plan import CS, FMRAC, KERNEL, ME, PD, RAC, REF, SIGNAL
 
 N_KIND, N_VER, N_FMU, N_ME, N_OUT, N_NOUT, N_IN, N_NIN, N_WS, N_PV, N_PY, N_OUT_TF = range(12)
 N_COLUMNS = 12
 P_U, P_NU, P_Y, P_NY, P_S, P_NS, P_P, P_NP, P_KERNEL = range(9)
 P_COLUMNS = 9
 # controller workspaces (ws) and parameter vectors (pv), per kind
-REF_WS, FMRAC_WS, RAC_WS = 6, 72, 2  # xm, r | phi, xz, aux | theta
-REF_PV, FMRAC_PV, RAC_PV = 8, 22, 16
+REF_WS, FMRAC_WS, RAC_WS, PD_WS, SIGNAL_WS = 6, 72, 2, 0, 0  # xm, r | phi, xz, aux | theta
+REF_PV, FMRAC_PV, RAC_PV, PD_PV, SIGNAL_PV = 8, 22, 16, 4, 5
 
 
 @njit(cache=True, inline="always")
@@ -135,6 +142,10 @@ def _step_python(i, net, t, h, err) -> int:  # noqa: ANN001
         fmrac_step(pv[p : p + FMRAC_PV], phi, xz, aux, u[0:4], u[4:8], u[8:10], h, y)
     elif kind == RAC:
         rac_step(pv[p : p + RAC_PV], ws[w : w + 2], u[0:4], u[4:8], u[8:10], h, y)
+    elif kind == PD:
+        pd_step(pv[p : p + PD_PV], u, y)
+    elif kind == SIGNAL:
+        y[0] = signal_source_value(pv[p : p + SIGNAL_PV], t + h)
     return OK
 
 

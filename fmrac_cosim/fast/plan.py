@@ -3,7 +3,8 @@
 A node is one component: an FMU (FMI 2 or 3) as Model Exchange with our ``rk4`` or as
 Co-Simulation, optionally under a linear ``map`` (:class:`~fmrac_cosim.slaves.mapped.MappedSlave`);
 the built-in ``reference_model`` (``tracking`` or ``step`` signal), ``fmrac`` (triangular
-memberships) and ``rac`` slaves; a :class:`~fmrac_cosim.slaves.kernel.KernelSlave`. Any wiring,
+memberships), ``rac``, ``pd`` and ``signal`` slaves; a
+:class:`~fmrac_cosim.slaves.kernel.KernelSlave`. Any wiring,
 Gauss-Seidel in any order or Jacobi, scenario events. FMU signals (connected or recorded) must
 be Real/Float64 scalars. Anything else raises :class:`FastPathUnsupported` saying why.
 """
@@ -27,11 +28,18 @@ from ..slaves.fmu_me import ModelExchangeSlave
 from ..slaves.kernel import KernelSlave
 from ..slaves.mapped import MappedSlave
 from ..slaves.registry import BUILTIN_SLAVES
+from ..slaves.simple import SIGNAL_SOURCE_KINDS, PDController, SignalSource
 from . import control as k
 
-ME, CS, REF, FMRAC, RAC, KERNEL = range(6)
-PYTHON_KINDS = {"reference_model": REF, "fmrac": FMRAC, "rac": RAC}
-_PYTHON_CLASSES = {ReferenceModelSlave: REF, FmracSlave: FMRAC, RacSlave: RAC}
+ME, CS, REF, FMRAC, RAC, KERNEL, PD, SIGNAL = range(8)
+PYTHON_KINDS = {"reference_model": REF, "fmrac": FMRAC, "rac": RAC, "pd": PD, "signal": SIGNAL}
+_PYTHON_CLASSES = {
+    ReferenceModelSlave: REF,
+    FmracSlave: FMRAC,
+    RacSlave: RAC,
+    PDController: PD,
+    SignalSource: SIGNAL,
+}
 _SIGNALS = ("tracking", "step")
 _REAL = ("Real", "Float64")
 
@@ -49,7 +57,7 @@ class Node:
     """One component as the compiled loop sees it."""
 
     name: str
-    kind: int  # ME, CS, REF, FMRAC, RAC or KERNEL
+    kind: int  # ME, CS, REF, FMRAC, RAC, KERNEL, PD or SIGNAL
     slave: Slave  # as the system holds it (mapped or not)
     fmu: FmuSlave | None = None  # the FMU slave under a map, or the slave itself
     mapped: MappedSlave | None = None
@@ -79,7 +87,7 @@ def check_config(config: RunConfig) -> None:
             require(
                 kind in PYTHON_KINDS or kind not in BUILTIN_SLAVES,
                 f"component {name!r}: the built-in {kind!r} slave has no compiled kernel "
-                "(supported: reference_model, fmrac, rac and KernelSlave subclasses)",
+                f"(supported: {', '.join(PYTHON_KINDS)} and KernelSlave subclasses)",
             )
         elif c.interface != "co_simulation" and c.solver_given:
             require(
@@ -124,7 +132,7 @@ def _python_node(name: str, slave: Slave) -> Node:
     require(
         kind is not None,
         f"component {name!r}: {type(slave).__name__} is a Python slave without a compiled "
-        "kernel (supported: reference_model, fmrac, rac and KernelSlave subclasses)",
+        f"kernel (supported: {', '.join(PYTHON_KINDS)} and KernelSlave subclasses)",
     )
     if kind == REF:
         signal = slave.p["signal"]  # type: ignore[attr-defined]
@@ -210,3 +218,10 @@ def make_plan(config: RunConfig, system: System) -> StandardLoop:
     cp = controller_vector(slave, FMRAC if kind == "fmrac" else RAC)
     rp = reference_vector(system.slaves[reference])
     return StandardLoop(fmus[0], reference, ctrl, kind, cp, rp)
+
+
+def signal_source_vector(slave: SignalSource) -> np.ndarray:
+    """The flat parameter vector of a SignalSource (see fast.control.signal_source_value)."""
+    kind = float(SIGNAL_SOURCE_KINDS.index(slave.kind))
+    values = (slave.amplitude, slave.frequency, slave.offset, slave.step_time)
+    return np.array([kind, *values], dtype=float)
