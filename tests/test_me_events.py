@@ -75,11 +75,14 @@ def test_time_events_cut_the_step_exactly(method, version, test_model_fmu):
     assert slave.integrator.n_events == 3
 
 
+@pytest.mark.parametrize("version", [2, 3])
 @pytest.mark.parametrize(
     "model, names, h, n", [("BouncingBall", ["h", "v"], 0.01, 180), ("TimeEvents", ["x"], 0.25, 4)]
 )
-def test_compiled_rk4_equals_the_python_rk4_bit_for_bit(model, names, h, n, test_model_fmu):
-    fmu = test_model_fmu(model, 2)
+def test_compiled_rk4_equals_the_python_rk4_bit_for_bit(
+    model, names, h, n, version, test_model_fmu
+):
+    fmu = test_model_fmu(model, version)
     runs = {}
     for compiled in (True, False):
         solver = SolverConfig(method="rk4", substeps=5, event_tolerance=1e-12, compiled=compiled)

@@ -34,7 +34,7 @@ class SolverConfig:
     rtol: float = 1e-8
     atol: float = 1e-10
     event_tolerance: float = 1e-10
-    compiled: bool = True  # rk4 on FMI 2: the compiled integrator (same results) if numba exists
+    compiled: bool = True  # rk4: the compiled integrator (same results) if numba exists
 
 
 @dataclass(frozen=True)

@@ -49,7 +49,6 @@ FUNCTIONS = {
         "fmi3DoStep",
     ),
 }
-FMI2_FUNCTIONS = FUNCTIONS[2][:11]  # the Model Exchange ones (slaves.compiled_rk4)
 N_FUNCTIONS = 12
 _CS_FUNCTIONS = (7, 8, 12)  # SetReal, GetReal, DoStep (1-based table indices)
 
@@ -136,12 +135,6 @@ def address_of(raw: Callable[[str], Any], name: str) -> int:
 
 def _handle(component: Any) -> int:
     return component.value if isinstance(component, ctypes.c_void_p) else int(component or 0)
-
-
-def function_table(raw: Callable[[str], Any], component: ctypes.c_void_p) -> np.ndarray:
-    """``[component, address of each of FMI2_FUNCTIONS]`` as int64 (an FMI 2 ME FMU)."""
-    addresses = [address_of(raw, name) for name in FMI2_FUNCTIONS]
-    return np.array([_handle(component), *addresses], dtype=np.int64)
 
 
 def fmu_table(instance: Any) -> np.ndarray:

@@ -231,9 +231,9 @@ def me_advance(f, rs, w, zw, ev, t0, t1, version) -> int:  # noqa: ANN001
 
 
 @njit(cache=True)
-def robot_advance(f, rs, w, zw, ev, t0, t1) -> int:  # noqa: ANN001
-    """:func:`me_advance` for an FMI 2 FMU with ``w`` (9, nx) and ``zw`` (3, nz) (the compiled
-    integrator of the generic path)."""
+def robot_advance(f, rs, w, zw, ev, t0, t1, version) -> int:  # noqa: ANN001
+    """:func:`me_advance` with ``w`` (9, nx) and ``zw`` (3, nz): the compiled integrator of the
+    generic path (slaves.compiled_rk4), FMI 2 or 3."""
     u = unmanaged
     w, zw, ev = u(w).reshape(w.size), u(zw).reshape(zw.size), (u(ev[0]), u(ev[1]), u(ev[2]))
-    return me_advance(u(f), u(rs), w, zw, ev, t0, t1, 2)
+    return me_advance(u(f), u(rs), w, zw, ev, t0, t1, version)

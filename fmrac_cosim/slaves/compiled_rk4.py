@@ -1,10 +1,10 @@
-"""RK4 with events for FMI 2 ME FMUs, compiled: the fast path's integrator in the generic path.
+"""RK4 with events for ME FMUs, compiled: the fast path's integrator in the generic path.
 
-:func:`fmrac_cosim.fast.loop.robot_advance` is :class:`~.integrators.Rk4` call for call (the
+:func:`fmrac_cosim.fast.me.robot_advance` is :class:`~.integrators.Rk4` call for call (the
 same steps, event location and event iteration, so the same numbers), but it calls the FMU's
 C functions by address from numba-compiled code: one call per communication step instead of
-some twenty ctypes calls and a dozen numpy operations. Used when numba is installed and the
-FMU is FMI 2; otherwise the Python :class:`~.integrators.Rk4` runs.
+some twenty ctypes calls and a dozen numpy operations. Used for FMI 2 and FMI 3 FMUs unless
+``solver: {compiled: false}``; without numba the Python :class:`~.integrators.Rk4` runs.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import ctypes
 import numpy as np
 
 from ..fast import loop
-from ..fast.ffi import FMI2_FUNCTIONS, function_table
+from ..fast.ffi import FUNCTIONS, fmu_table
 from .me_model import MeModel
 
 
@@ -24,7 +24,7 @@ class CompiledRk4:
     def __init__(self, model: MeModel, substeps: int, event_tolerance: float) -> None:
         inst = model.instance
         self.m, self.substeps, self.tol = model, substeps, event_tolerance
-        self._f = function_table(inst.raw, inst.component)
+        self._f, self._version = fmu_table(inst), inst.fmi_version
         self._rs = np.array(
             [np.nan, event_tolerance, substeps, float(model.needs_completed_step), 0, 0, 0, 0]
         )
@@ -55,11 +55,12 @@ class CompiledRk4:
         m, rs = self.m, self._rs
         # the model may have had an event iteration of its own (discrete inputs)
         rs[loop.S_TE] = np.nan if m.next_time_event is None else m.next_time_event
-        code = loop.robot_advance(self._f, rs, self._w, self._zw, self._ev, t0, t1)
+        f, v = self._f, self._version
+        code = loop.robot_advance(f, rs, self._w, self._zw, self._ev, t0, t1, v)
         m.next_time_event = None if np.isnan(rs[loop.S_TE]) else float(rs[loop.S_TE])
         m.instance.time = t1
         if code == loop.FMI_ERROR:
-            m.instance.check(int(rs[loop.S_STATUS]), FMI2_FUNCTIONS[int(rs[loop.S_FN]) - 1])
+            m.instance.check(int(rs[loop.S_STATUS]), FUNCTIONS[v][int(rs[loop.S_FN]) - 1])
         return code == loop.TERMINATE
 
 

@@ -40,8 +40,8 @@ def make_integrator(model: MeModel, solver: SolverConfig) -> Integrator:
 
 
 def _compiled_rk4(model: MeModel, solver: SolverConfig) -> Integrator | None:
-    """The compiled RK4 for an FMI 2 FMU when numba is there (same results, much cheaper)."""
-    if model.instance.fmi_version != 2 or not solver.compiled:
+    """The compiled RK4 when numba is there (same results, much cheaper)."""
+    if not solver.compiled:
         return None
     try:
         from .compiled_rk4 import CompiledRk4
