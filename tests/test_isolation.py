@@ -177,8 +177,9 @@ def test_the_exception_type_is_kept(faulty: Path, tmp_path: Path, no_children_le
         with pytest.raises(KeyError):
             slave.input_handle("x")  # an output
         slave.do_step(0.0, 0.5)
+        slave.set_inputs(handles, np.array([3.0]))  # sent with the step (one round trip)
         with pytest.raises(FmuCallError, match=r"fmi2SetReal returned Error at t = 0\.5 s"):
-            slave.set_inputs(handles, np.array([3.0]))
+            slave.do_step(0.5, 0.5)
     finally:
         slave.end_simulation()
         slave.end_simulation()  # idempotent

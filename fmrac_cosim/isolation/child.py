@@ -6,6 +6,7 @@ ignores SIGINT (the master stops between steps and ends it) and exits if the mas
 
 from __future__ import annotations
 
+import mmap
 import os
 import pickle
 import signal
@@ -23,6 +24,7 @@ from .protocol import (
     END,
     GET,
     INPUT_HANDLE,
+    NO_ID,
     OK,
     OUTPUT_HANDLE,
     PARAMETER,
@@ -31,9 +33,17 @@ from .protocol import (
     SETUP,
     START,
     STEP,
+    STEP_HEADER,
     TWO,
     pack_error,
 )
+
+_PROGRESS: mmap.mmap | None = None  # the call running now (its opcode), for the master
+
+
+def _mark(op: int) -> None:
+    if _PROGRESS is not None:
+        _PROGRESS[0] = op
 
 
 def _watch_parent(parent: int) -> None:
@@ -45,9 +55,12 @@ def _watch_parent(parent: int) -> None:
 
 
 def child_main() -> None:
-    """The child's entry point: ``python -c ... <fd>`` (see ``_Child.start``)."""
+    """The child's entry point: ``python -c ... <fd> <progress file>`` (``_Child.start``)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C: the master stops, then ends us
     conn = Connection(int(sys.argv[1]))
+    global _PROGRESS
+    with open(sys.argv[2], "r+b") as file:
+        _PROGRESS = mmap.mmap(file.fileno(), 1)
     threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
     code = 0
     try:
@@ -90,12 +103,12 @@ def _serve(conn: Connection, slave: Slave) -> None:
         except EOFError:
             return
         op = message[:1]
+        _mark(message[0])
         try:
-            if op == SET:
+            if op == STEP:
+                reply = _step(slave, bound, message)
+            elif op == SET:
                 slave.set_inputs(bound[message[1:5]], np.frombuffer(message, np.float64, -1, 5))
-                reply = ok
-            elif op == STEP:
-                slave.do_step(*TWO.unpack_from(message, 1))
                 reply = ok
             elif op == GET:
                 reply = ok + slave.get_outputs(bound[message[1:5]]).astype(np.float64).tobytes()
@@ -124,3 +137,18 @@ def _serve(conn: Connection, slave: Slave) -> None:
         except Exception as exc:
             reply = pack_error(exc)
         conn.send_bytes(reply)
+
+
+def _step(slave: Slave, bound: dict[bytes, np.ndarray], message: bytes) -> bytes:
+    """set_inputs (if asked), do_step, get_outputs (if asked): one STEP request."""
+    t, dt = TWO.unpack_from(message, 1)
+    read, write = message[17:21], message[21:25]
+    if write != NO_ID:
+        _mark(SET[0])
+        slave.set_inputs(bound[write], np.frombuffer(message, np.float64, -1, STEP_HEADER))
+    _mark(STEP[0])
+    slave.do_step(t, dt)
+    if read == NO_ID:
+        return OK
+    _mark(GET[0])
+    return OK + slave.get_outputs(bound[read]).astype(np.float64).tobytes()

@@ -2,7 +2,10 @@
 
 A request is an opcode byte and its payload (packed floats, raw float64 values, a handle-set
 number, or a pickle); a reply starts with ``OK`` (then the payload) or ``ERROR`` (then the
-exception as :func:`pack_error` wrote it, rebuilt by :func:`rebuild_error`).
+exception as :func:`pack_error` wrote it, rebuilt by :func:`rebuild_error`). A master step
+is one round trip: ``STEP`` carries the inputs set before it and asks for the outputs read
+after it. Before each call the child writes its opcode into a one-byte progress file, so a
+crash or a hang is named by the call that was running.
 """
 
 from __future__ import annotations
@@ -21,6 +24,22 @@ SETUP, START, BIND, SET, STEP, GET, END = b"u", b"s", b"b", b"i", b"d", b"o", b"
 READY, OK, ERROR = b"R", b"K", b"E"
 TWO = struct.Struct("<dd")
 ID = struct.Struct("<I")
+NO_ID = b"\xff\xff\xff\xff"  # "no handle set" in a STEP request
+# STEP = STEP, t, dt (TWO), the handle set to read after the step, the handle set to write
+# before it (ID or NO_ID each), then the values to write: one round trip per master step
+STEP_HEADER = 1 + TWO.size + 2 * ID.size
+CALL_NAMES = {
+    INPUT_HANDLE[0]: "input_handle",
+    OUTPUT_HANDLE[0]: "output_handle",
+    PARAMETER[0]: "set_parameter",
+    SETUP[0]: "setup",
+    START[0]: "start_simulation",
+    BIND[0]: "bind",
+    SET[0]: "set_inputs",
+    STEP[0]: "do_step",
+    GET[0]: "get_outputs",
+    END[0]: "end_simulation",
+}  # by the byte the child writes to its progress file before each call
 
 
 class RemoteTraceback(Exception):

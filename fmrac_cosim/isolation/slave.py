@@ -3,7 +3,8 @@
 The child is a fresh interpreter (``python -c``, like multiprocessing's "spawn": never a fork
 of this process, which has threads and loaded FMUs; no ``__main__`` re-import, no resource
 tracker). It builds the real FMU slave with ``create_fmu_slave`` (map and start values
-included) and serves the Slave protocol over a socket pair, one round trip per call, with
+included) and serves the Slave protocol over a socket pair, one round trip per master step
+(set_inputs waits for do_step, which brings back the outputs read after it), with
 small binary messages (an opcode byte, packed floats, raw float64 values; handle arrays are
 sent once and then named by a number). The parent waits for each reply at most ``timeout``
 seconds (``None``: no limit; the first call of each kind gets ``WARMUP_ALLOWANCE`` more, for
@@ -25,6 +26,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import mmap
 import os
 import pickle
 import select
@@ -46,10 +48,12 @@ from ..errors import FmracError, FmuError, SimulationError
 from ..slaves.base import Slave, Variable
 from .protocol import (
     BIND,
+    CALL_NAMES,
     END,
     GET,
     ID,
     INPUT_HANDLE,
+    NO_ID,
     OK,
     OUTPUT_HANDLE,
     PARAMETER,
@@ -82,13 +86,22 @@ class _Child:
         self.proc: subprocess.Popen[bytes] | None = None
         self.conn: Connection | None = None
         self.poller = select.poll()  # one registration; Connection.poll costs ~5 us a call
+        self.progress_file = folder / "progress"
+        self.progress_file.write_bytes(b"\0")
+        with open(self.progress_file, "r+b") as file:
+            self.progress = mmap.mmap(file.fileno(), 1)
+
+    def running_call(self) -> str | None:
+        """The call the child was in (from its progress byte), if it had started one."""
+        return CALL_NAMES.get(self.progress[0]) if not self.progress.closed else None
 
     def start(self) -> None:
         ours, theirs = socket.socketpair()
         try:
             env = dict(os.environ, TMPDIR=str(self.folder))
+            command = [sys.executable, "-c", _CHILD.format(path=sys.path)]
             self.proc = subprocess.Popen(
-                [sys.executable, "-c", _CHILD.format(path=sys.path), str(theirs.fileno())],
+                [*command, str(theirs.fileno()), str(self.progress_file)],
                 pass_fds=(theirs.fileno(),),
                 stdin=subprocess.DEVNULL,
                 env=env,
@@ -128,6 +141,7 @@ class _Child:
                         self.conn.recv_bytes()
             self.reap()
         finally:
+            self.progress.close()
             shutil.rmtree(self.folder, ignore_errors=True)
 
 
@@ -143,6 +157,11 @@ class IsolatedSlave(Slave):
         self._t = 0.0
         self._bound: dict[int, tuple[np.ndarray, bytes, int]] = {}  # by identity
         self._numbers: dict[bytes, bytes] = {}  # handles (int64 bytes) -> number in the child
+        # one round trip per master step: the inputs set wait for the step, which also reads
+        # the outputs the master read last (it reads the same ones after every step)
+        self._pending: bytes | None = None  # handle-set number + values of set_inputs
+        self._read_after_step = NO_ID
+        self._prefetched: bytes | None = None
         self._child = _Child(Path(tempfile.mkdtemp(prefix="fmrac_cosim_")))
         self._finalizer = weakref.finalize(self, self._child.stop)
         try:
@@ -176,7 +195,18 @@ class IsolatedSlave(Slave):
 
     # -- the round trip ---------------------------------------------------------------------------
     def _call(self, what: str, message: bytes, t: float | None = None) -> bytes:
-        """Send ``message``, return the reply (``OK`` + payload) or raise what went wrong."""
+        """Send ``message`` (after inputs still waiting to be sent), return the reply (``OK``
+        + payload) or raise what went wrong."""
+        self._prefetched = None
+        self._send_pending(t)
+        return self._round_trip(what, message, t)
+
+    def _send_pending(self, t: float | None = None) -> None:
+        if self._pending is not None:
+            pending, self._pending = self._pending, None
+            self._round_trip("set_inputs", SET + pending, t)
+
+    def _round_trip(self, what: str, message: bytes, t: float | None) -> bytes:
         conn = self._child.conn
         if conn is None:
             raise self._failure(what, t, "ended")
@@ -207,6 +237,8 @@ class IsolatedSlave(Slave):
         """The error for a child that timed out, crashed or had ended; loading happens before
         the run, so failing there is an FmuError (exit 2), not a failed run."""
         at = self._t if t is None else t
+        if what != "load" and how != "ended":  # name the call the child was in
+            what = self._child.running_call() or what
         where = "" if what == "load" else f" at t = {at:.9g} s"
         name = f"FMU component {self.name!r}"
         if how.startswith("within"):
@@ -255,17 +287,28 @@ class IsolatedSlave(Slave):
         return hit[1], hit[2]
 
     def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
+        """Sent with the next request (the step, normally); its errors are raised there."""
         number, _ = self._prefix(handles, "set_inputs")
-        data = np.ascontiguousarray(values, dtype=np.float64).tobytes()
-        self._call("set_inputs", SET + number + data)
+        self._send_pending()  # set twice before a step: the first goes now
+        self._pending = number + np.ascontiguousarray(values, dtype=np.float64).tobytes()
+        self._prefetched = None
 
     def do_step(self, t: float, dt: float) -> None:
-        self._call("do_step", STEP + TWO.pack(t, dt), t)
+        """One round trip: the inputs set, the step, the outputs the master reads next."""
+        pending, self._pending = self._pending, None
+        write = pending if pending is not None else NO_ID
+        message = STEP + TWO.pack(t, dt) + self._read_after_step + write
+        reply = self._round_trip("do_step", message, t)
         self._t = t + dt
+        self._prefetched = reply[1:] if self._read_after_step != NO_ID else None
 
     def get_outputs(self, handles: np.ndarray) -> np.ndarray:
         number, _ = self._prefix(handles, "get_outputs")
+        if self._prefetched is not None and number == self._read_after_step:
+            data, self._prefetched = self._prefetched, None
+            return np.frombuffer(data, dtype=np.float64).copy()
         reply = self._call("get_outputs", GET + number)
+        self._read_after_step = number  # the master reads these after every step
         return np.frombuffer(reply, dtype=np.float64, offset=1).copy()
 
     def end_simulation(self) -> None:
