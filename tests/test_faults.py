@@ -185,10 +185,9 @@ def test_a_failing_derivative_call(
     data = read_csv(str(tmp_path / "out" / "f.csv"))
     np.testing.assert_allclose(data["time"], np.arange(len(data)) * 0.1)
     assert data["time"][-1] == pytest.approx(kept)
-    if solver == "cvode":  # CVode's own steps may reach past the communication point
-        assert failed_at >= 0.5 > kept
-    else:  # the step [0.4, 0.5] needs the derivative at 0.5: the rows up to 0.4 s are kept
-        assert failed_at == 0.5 and kept == pytest.approx(0.4)
+    # the step [0.4, 0.5] needs the derivative at 0.5 (CVode stops at each communication
+    # point, so it does not evaluate beyond it): the rows up to 0.4 s are kept
+    assert failed_at == 0.5 and kept == pytest.approx(0.4)
     assert meta_status(tmp_path / "out") == "failed"
 
 

@@ -1,10 +1,15 @@
 """Adaptive integration with fmpy's CVode wrapper (BDF), re-initialised at every step start.
 
-The inputs jump at communication points (zero-order hold), so CVode is reset there; it also
-restarts after every event. Roots of the event indicators are CVode's own root finding.
+The inputs jump at communication points (zero-order hold), so CVode is reset there and told
+not to step past the next one (its stop time); it also restarts after every event. Roots of
+the event indicators are CVode's own root finding.
 """
 
 from __future__ import annotations
+
+import ctypes
+import functools
+from collections.abc import Callable
 
 from ..config.model import SolverConfig
 from ..errors import SimulationError
@@ -63,6 +68,23 @@ def _solver_class() -> type:
     return CheckedCVodeSolver
 
 
+@functools.cache
+def _set_stop_time() -> Callable[[int, float], int]:
+    from fmpy.sundials.libraries import sundials_cvode
+
+    function = sundials_cvode.CVodeSetStopTime
+    function.argtypes, function.restype = [ctypes.c_void_p, ctypes.c_double], ctypes.c_int
+    return function
+
+
+def _stop_at(solver: object, t_stop: float) -> None:
+    """CVode must not step past ``t_stop``: the inputs are held only up to there, and the FMU
+    is not evaluated beyond the communication point (fmpy's binding lacks this call)."""
+    mem = solver.cvode_mem  # type: ignore[attr-defined]
+    if _set_stop_time()(mem, t_stop) != 0:
+        raise SimulationError(f"CVodeSetStopTime({t_stop!r}) failed", time=t_stop)
+
+
 class CvodeIntegrator:
     def __init__(self, model: MeModel, solver: SolverConfig) -> None:
         self.m, self.solver = model, solver
@@ -88,15 +110,16 @@ class CvodeIntegrator:
 
     def _step(self, t: float, target: float) -> tuple[bool, float]:
         """One CVode call towards ``target``: (state event, time reached); FMI failures raise."""
+        _stop_at(self._solver, target)
         try:
-            state_event, _roots, t_ret = self._solver.step(t, target)
+            _flag, roots, t_ret = self._solver.step(t, target)
         except RuntimeError as exc:  # CVode gave up (an FMI failure, or e.g. too many steps)
             self.failures.raise_first()
             self.m.instance.time = t
             message = f"FMU {self.m.instance.name!r}: {exc} at t = {t:.9g} s"
             raise SimulationError(message, time=t) from None
         self.failures.raise_first()
-        return state_event, t_ret
+        return bool(roots.any()), t_ret  # (fmpy's flag is also set on reaching the stop time)
 
     def reset(self, t: float) -> None:
         self._solver.reset(t)
