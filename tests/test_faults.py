@@ -191,6 +191,19 @@ def test_a_failing_derivative_call(
     assert meta_status(tmp_path / "out") == "failed"
 
 
+def test_cvode_giving_up_is_one_line(faulty: Path, tmp_path: Path, capfd) -> None:
+    """A NaN derivative under CVode: its own error text in our one line, nothing from SUNDIALS
+    on the process's stderr (file descriptor 2), the rows before kept."""
+    config = write_config(tmp_path, faulty, solver="cvode, max_steps: 500", fail_at=2)
+    code = main(["run", str(config), "-o", str(tmp_path / "out")])
+    err = capfd.readouterr().err.strip()
+    assert code == 1 and len(err.splitlines()) == 1, err
+    assert err.startswith("error: f: FMU 'f': CVode failed in CVode (code -1): At t = 0.4999")
+    assert "mxstep steps taken before reaching tout; integrating from t = 0.4 s" in err
+    assert "results up to t = 0.4 s kept" in err
+    assert len(read_csv(str(tmp_path / "out" / "f.csv"))) == 5
+
+
 @pytest.mark.parametrize(("fail_at", "label"), [(5, "Discard"), (6, "Error"), (7, "Fatal")])
 def test_a_failing_do_step(faulty: Path, tmp_path: Path, capsys, fail_at: int, label: str) -> None:
     """Co-Simulation: the derivative's status inside doStep is doStep's status."""

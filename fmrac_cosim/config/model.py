@@ -35,6 +35,7 @@ class SolverConfig:
     atol: float = 1e-10
     event_tolerance: float = 1e-10
     compiled: bool = True  # rk4: the compiled integrator (same results) if numba exists
+    max_steps: int = 100_000  # cvode: internal steps per communication step before it gives up
 
 
 @dataclass(frozen=True)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ctypes
 import functools
+import os
 from collections.abc import Callable
 
 from ..config.model import SolverConfig
@@ -77,6 +78,22 @@ def _set_stop_time() -> Callable[[int, float], int]:
     return function
 
 
+def _quiet(solver: object) -> None:
+    """SUNDIALS' errors and warnings to /dev/null instead of stderr: the run's one-line message
+    carries CVode's error text (fmpy's error handler keeps it)."""
+    from fmpy.sundials.libraries import sundials_core
+
+    logger = ctypes.c_void_p()
+    get_logger = sundials_core.SUNContext_GetLogger
+    get_logger.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_void_p)]
+    if get_logger(solver.sunctx, ctypes.byref(logger)) != 0:  # type: ignore[attr-defined]
+        return
+    for name in ("SUNLogger_SetErrorFilename", "SUNLogger_SetWarningFilename"):
+        function = getattr(sundials_core, name)
+        function.argtypes = [ctypes.c_void_p, ctypes.c_char_p]
+        function(logger, os.devnull.encode())
+
+
 def _stop_at(solver: object, t_stop: float) -> None:
     """CVode must not step past ``t_stop``: the inputs are held only up to there, and the FMU
     is not evaluated beyond the communication point (fmpy's binding lacks this call)."""
@@ -104,8 +121,9 @@ class CvodeIntegrator:
             input=_HeldInputs(),
             startTime=model.instance.time,
             relativeTolerance=solver.rtol,
-            maxNumSteps=100_000,
+            maxNumSteps=solver.max_steps,
         )
+        _quiet(self._solver)
         self.n_events = 0
 
     def _step(self, t: float, target: float) -> tuple[bool, float]:
@@ -116,7 +134,13 @@ class CvodeIntegrator:
         except RuntimeError as exc:  # CVode gave up (an FMI failure, or e.g. too many steps)
             self.failures.raise_first()
             self.m.instance.time = t
-            message = f"FMU {self.m.instance.name!r}: {exc} at t = {t:.9g} s"
+            info = getattr(self._solver, "error_info", None)  # (code, function, file, message)
+            what = (
+                f"CVode failed in {info[1]} (code {info[0]}): {info[3].rstrip('.')}"
+                if info
+                else str(exc)
+            )
+            message = f"FMU {self.m.instance.name!r}: {what}; integrating from t = {t:.9g} s"
             raise SimulationError(message, time=t) from None
         self.failures.raise_first()
         return bool(roots.any()), t_ret  # (fmpy's flag is also set on reaching the stop time)
@@ -127,7 +151,7 @@ class CvodeIntegrator:
 
     @property
     def description(self) -> dict[str, object]:
-        return {"method": "cvode", "rtol": self.solver.rtol}
+        return {"method": "cvode", "rtol": self.solver.rtol, "max_steps": self.solver.max_steps}
 
     def advance(self, t0: float, t1: float) -> bool:
         m, t = self.m, t0
