@@ -546,6 +546,20 @@ def test_initial_conditions_are_the_state_start_values(robot_fmu: Path) -> None:
     robot.close()
 
 
+def test_bad_fmu_states_are_errors_with_messages(open_robot: OpenRobot) -> None:
+    robot = open_robot()
+    not_a_state = (ctypes.c_char * 4096)()  # zeros: no snapshot magic
+    with pytest.raises(FMICallException):
+        robot.fmu.setFMUState(ctypes.cast(not_a_state, ctypes.c_void_p))
+    with pytest.raises(FMICallException):
+        if robot.fmi3:
+            robot.fmu.deserializeFMUState(b"not a state")
+        else:
+            robot.fmu.deSerializeFMUstate(b"not a state")
+    assert any("setfmustate: not an fmu state of this model" in m.lower() for m in robot.messages)
+    assert any("the bytes are not an FMU state of this model" in m for m in robot.messages)
+
+
 def test_fmu_state_round_trip(open_robot: OpenRobot) -> None:
     robot = open_robot({**DEFAULTS, "payload_mass": 3.0, "payload_time": 0.5}, coulomb=1)
     x, tau = np.array([0.1, 0.2, 0.3, 0.4]), np.array([1.0, 2.0])

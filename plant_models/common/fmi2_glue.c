@@ -437,40 +437,34 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 #ifndef OMIT_OPTIONAL_FUNCTIONS
 /* ---- FMU state ---------------------------------------------------------------------------- */
 
+/* The result of an FMU-state operation (glue.h): OK, or Error with the reason logged. */
+static fmi2Status state_result(Instance *inst, const char *fn, const char *problem)
+{
+    if (problem) {
+        log_error(inst, "%s: %s", fn, problem);
+        return fmi2Error;
+    }
+    return fmi2OK;
+}
+
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 {
     Instance *inst = (Instance *)c;
-    if (!allowed(inst, "fmi2GetFMUstate", MASK_ANY) || !arrays_given(inst, "fmi2GetFMUstate", 1,
-                                                                        FMUstate, FMUstate)) {
+    const char *fn = "fmi2GetFMUstate";
+    if (!allowed(inst, fn, MASK_ANY)) {
         return fmi2Error;
     }
-    GlueSnapshot *s = *FMUstate;
-    if (s && glue_snapshot_valid(s)) {
-        s->state = inst->model; /* reuse the caller's earlier state */
-        return fmi2OK;
-    }
-    s = glue_snapshot_new(&inst->model);
-    if (!s) {
-        log_error(inst, "fmi2GetFMUstate: out of memory");
-        return fmi2Error;
-    }
-    *FMUstate = s;
-    return fmi2OK;
+    return state_result(inst, fn, glue_get_state(&inst->model, FMUstate));
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
 {
     Instance *inst = (Instance *)c;
-    if (!allowed(inst, "fmi2SetFMUstate", MASK_ANY)) {
+    const char *fn = "fmi2SetFMUstate";
+    if (!allowed(inst, fn, MASK_ANY)) {
         return fmi2Error;
     }
-    const GlueSnapshot *s = FMUstate;
-    if (!glue_snapshot_valid(s)) {
-        log_error(inst, "fmi2SetFMUstate: not an FMU state of this model");
-        return fmi2Error;
-    }
-    inst->model = s->state;
-    return fmi2OK;
+    return state_result(inst, fn, glue_set_state(&inst->model, FMUstate));
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
@@ -479,62 +473,40 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
     if (!allowed(inst, "fmi2FreeFMUstate", MASK_ANY)) {
         return fmi2Error;
     }
-    if (FMUstate) {
-        free(*FMUstate);
-        *FMUstate = NULL;
-    }
+    glue_free_state(FMUstate);
     return fmi2OK;
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
 {
     Instance *inst = (Instance *)c;
-    if (!allowed(inst, "fmi2SerializedFMUstateSize", MASK_ANY)) {
+    const char *fn = "fmi2SerializedFMUstateSize";
+    if (!allowed(inst, fn, MASK_ANY)) {
         return fmi2Error;
     }
-    if (!glue_snapshot_valid(FMUstate) || !size) {
-        log_error(inst, "fmi2SerializedFMUstateSize: invalid FMU state or size pointer");
-        return fmi2Error;
-    }
-    *size = sizeof(GlueSnapshot);
-    return fmi2OK;
+    return state_result(inst, fn, glue_state_size(FMUstate, size));
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate,
                                  fmi2Byte serializedState[], size_t size)
 {
     Instance *inst = (Instance *)c;
-    if (!allowed(inst, "fmi2SerializeFMUstate", MASK_ANY)) {
+    const char *fn = "fmi2SerializeFMUstate";
+    if (!allowed(inst, fn, MASK_ANY)) {
         return fmi2Error;
     }
-    if (!glue_snapshot_valid(FMUstate) || !serializedState || size < sizeof(GlueSnapshot)) {
-        log_error(inst, "fmi2SerializeFMUstate: invalid FMU state or buffer too small");
-        return fmi2Error;
-    }
-    memcpy(serializedState, FMUstate, sizeof(GlueSnapshot));
-    return fmi2OK;
+    return state_result(inst, fn, glue_serialize_state(FMUstate, serializedState, size));
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[],
                                    size_t size, fmi2FMUstate *FMUstate)
 {
     Instance *inst = (Instance *)c;
-    if (!allowed(inst, "fmi2DeSerializeFMUstate", MASK_ANY)) {
+    const char *fn = "fmi2DeSerializeFMUstate";
+    if (!allowed(inst, fn, MASK_ANY)) {
         return fmi2Error;
     }
-    GlueSnapshot *s = glue_snapshot_from_bytes(serializedState, size);
-    if (!s || !FMUstate) {
-        free(s);
-        log_error(inst, "fmi2DeSerializeFMUstate: the bytes are not an FMU state of this model");
-        return fmi2Error;
-    }
-    if (glue_snapshot_valid(*FMUstate)) {
-        memcpy(*FMUstate, s, sizeof(GlueSnapshot)); /* reuse the caller's earlier state */
-        free(s);
-    } else {
-        *FMUstate = s;
-    }
-    return fmi2OK;
+    return state_result(inst, fn, glue_deserialize_state(serializedState, size, FMUstate));
 }
 
 /* ---- not provided ------------------------------------------------------------------------- */

@@ -5,9 +5,9 @@
  *
  * Every function of fmi3Functions.h is exported (importers such as fmpy resolve all of them),
  * unless OMIT_OPTIONAL_FUNCTIONS is defined (then the FMU-state, dependency and derivative
- * functions are left out, to test importers); Scheduled Execution, clocks, configuration mode, dependencies and
- * directional/adjoint derivatives return fmi3Error with a log message, as do getters and
- * setters of types the model has no variables of. Errors are always logged; event messages
+ * functions are left out, to test importers); Scheduled Execution, clocks, configuration
+ * mode, dependencies and directional/adjoint derivatives return fmi3Error with a log message,
+ * as do getters and setters of types the model has no variables of. Errors are always logged; event messages
  * only with debug logging on.
  */
 #include "fmi3Functions.h"
@@ -597,40 +597,34 @@ fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueRef
 #ifndef OMIT_OPTIONAL_FUNCTIONS
 /* ---- FMU state ---------------------------------------------------------------------------- */
 
+/* The result of an FMU-state operation (glue.h): OK, or Error with the reason logged. */
+static fmi3Status state_result(Instance *inst, const char *fn, const char *problem)
+{
+    if (problem) {
+        log_error(inst, "%s: %s", fn, problem);
+        return fmi3Error;
+    }
+    return fmi3OK;
+}
+
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
 {
     Instance *inst = (Instance *)instance;
     const char *fn = "fmi3GetFMUState";
-    if (!allowed(inst, fn, MASK_ANY) || !pointers_given(inst, fn, FMUState != NULL)) {
+    if (!allowed(inst, fn, MASK_ANY)) {
         return fmi3Error;
     }
-    GlueSnapshot *s = *FMUState;
-    if (s && glue_snapshot_valid(s)) {
-        s->state = inst->model; /* overwrite the caller's earlier state */
-        return fmi3OK;
-    }
-    s = glue_snapshot_new(&inst->model);
-    if (!s) {
-        log_error(inst, "%s: out of memory", fn);
-        return fmi3Error;
-    }
-    *FMUState = s;
-    return fmi3OK;
+    return state_result(inst, fn, glue_get_state(&inst->model, FMUState));
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState)
 {
     Instance *inst = (Instance *)instance;
-    if (!allowed(inst, "fmi3SetFMUState", MASK_ANY)) {
+    const char *fn = "fmi3SetFMUState";
+    if (!allowed(inst, fn, MASK_ANY)) {
         return fmi3Error;
     }
-    const GlueSnapshot *s = FMUState;
-    if (!glue_snapshot_valid(s)) {
-        log_error(inst, "fmi3SetFMUState: not an FMU state of this model");
-        return fmi3Error;
-    }
-    inst->model = s->state;
-    return fmi3OK;
+    return state_result(inst, fn, glue_set_state(&inst->model, FMUState));
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
@@ -639,62 +633,40 @@ fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
     if (!allowed(inst, "fmi3FreeFMUState", MASK_ANY)) {
         return fmi3Error;
     }
-    if (FMUState) {
-        free(*FMUState);
-        *FMUState = NULL;
-    }
+    glue_free_state(FMUState);
     return fmi3OK;
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size)
 {
     Instance *inst = (Instance *)instance;
-    if (!allowed(inst, "fmi3SerializedFMUStateSize", MASK_ANY)) {
+    const char *fn = "fmi3SerializedFMUStateSize";
+    if (!allowed(inst, fn, MASK_ANY)) {
         return fmi3Error;
     }
-    if (!glue_snapshot_valid(FMUState) || !size) {
-        log_error(inst, "fmi3SerializedFMUStateSize: invalid FMU state or size pointer");
-        return fmi3Error;
-    }
-    *size = sizeof(GlueSnapshot);
-    return fmi3OK;
+    return state_result(inst, fn, glue_state_size(FMUState, size));
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState,
                                  fmi3Byte serializedState[], size_t size)
 {
     Instance *inst = (Instance *)instance;
-    if (!allowed(inst, "fmi3SerializeFMUState", MASK_ANY)) {
+    const char *fn = "fmi3SerializeFMUState";
+    if (!allowed(inst, fn, MASK_ANY)) {
         return fmi3Error;
     }
-    if (!glue_snapshot_valid(FMUState) || !serializedState || size < sizeof(GlueSnapshot)) {
-        log_error(inst, "fmi3SerializeFMUState: invalid FMU state or buffer too small");
-        return fmi3Error;
-    }
-    memcpy(serializedState, FMUState, sizeof(GlueSnapshot));
-    return fmi3OK;
+    return state_result(inst, fn, glue_serialize_state(FMUState, serializedState, size));
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[],
                                    size_t size, fmi3FMUState *FMUState)
 {
     Instance *inst = (Instance *)instance;
-    if (!allowed(inst, "fmi3DeserializeFMUState", MASK_ANY)) {
+    const char *fn = "fmi3DeserializeFMUState";
+    if (!allowed(inst, fn, MASK_ANY)) {
         return fmi3Error;
     }
-    GlueSnapshot *s = glue_snapshot_from_bytes(serializedState, size);
-    if (!s || !FMUState) {
-        free(s);
-        log_error(inst, "fmi3DeserializeFMUState: the bytes are not an FMU state of this model");
-        return fmi3Error;
-    }
-    if (glue_snapshot_valid(*FMUState)) {
-        memcpy(*FMUState, s, sizeof(GlueSnapshot)); /* reuse the caller's earlier state */
-        free(s);
-    } else {
-        *FMUState = s;
-    }
-    return fmi3OK;
+    return state_result(inst, fn, glue_deserialize_state(serializedState, size, FMUState));
 }
 
 /* ---- not provided ------------------------------------------------------------------------- */

@@ -136,4 +136,78 @@ static inline GlueSnapshot *glue_snapshot_from_bytes(const void *bytes, size_t s
     return s;
 }
 
+/* ---- the FMU-state functions of both glues: NULL on success, else why not ---------------- */
+
+/* Copy the instance into *state (overwriting a snapshot the caller got earlier). */
+static inline const char *glue_get_state(const ModelInstance *m, void **state)
+{
+    if (!state) {
+        return "NULL pointer argument";
+    }
+    GlueSnapshot *s = *state;
+    if (s && glue_snapshot_valid(s)) {
+        s->state = *m;
+        return NULL;
+    }
+    s = glue_snapshot_new(m);
+    if (!s) {
+        return "out of memory";
+    }
+    *state = s;
+    return NULL;
+}
+
+static inline const char *glue_set_state(ModelInstance *m, const void *state)
+{
+    const GlueSnapshot *s = state;
+    if (!glue_snapshot_valid(s)) {
+        return "not an FMU state of this model";
+    }
+    *m = s->state;
+    return NULL;
+}
+
+static inline void glue_free_state(void **state)
+{
+    if (state) {
+        free(*state);
+        *state = NULL;
+    }
+}
+
+static inline const char *glue_state_size(const void *state, size_t *size)
+{
+    if (!glue_snapshot_valid(state) || !size) {
+        return "invalid FMU state or size pointer";
+    }
+    *size = sizeof(GlueSnapshot);
+    return NULL;
+}
+
+static inline const char *glue_serialize_state(const void *state, void *bytes, size_t size)
+{
+    if (!glue_snapshot_valid(state) || !bytes || size < sizeof(GlueSnapshot)) {
+        return "invalid FMU state or buffer too small";
+    }
+    memcpy(bytes, state, sizeof(GlueSnapshot));
+    return NULL;
+}
+
+/* A snapshot from serialised bytes into *state (reusing a snapshot the caller got earlier). */
+static inline const char *glue_deserialize_state(const void *bytes, size_t size, void **state)
+{
+    GlueSnapshot *s = glue_snapshot_from_bytes(bytes, size);
+    if (!s || !state) {
+        free(s);
+        return "the bytes are not an FMU state of this model";
+    }
+    if (glue_snapshot_valid(*state)) {
+        memcpy(*state, s, sizeof(GlueSnapshot));
+        free(s);
+    } else {
+        *state = s;
+    }
+    return NULL;
+}
+
 #endif /* GLUE_H */
