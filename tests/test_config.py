@@ -165,9 +165,34 @@ def test_overrides_set_start_values_parameters_and_top_level_keys(folder: Path) 
     assert config.algorithm.type == "jacobi" and config.raw["stop_time"] == 10.0
 
 
+def test_overrides_set_any_component_setting(folder: Path) -> None:
+    overrides = [
+        "components.robot.isolation=process",
+        "components.robot.timeout=5",
+        "components.robot.solver.method=cvode",
+        "components.robot.solver.max_steps=1000",
+    ]
+    robot = load_config(write(folder, mutated(lambda d: None)), overrides).components["robot"]
+    assert (robot.isolation, robot.timeout) == ("process", 5)
+    assert (robot.solver.method, robot.solver.max_steps) == ("cvode", 1000)
+
+
+def test_a_bad_component_setting_names_the_set_item(folder: Path) -> None:
+    assert error(folder, mutated(lambda d: None), ("components.robot.isolation=proces",)) == (
+        "config.yaml: components.robot.isolation: expected one of none, process, got 'proces'; "
+        "did you mean 'process'? (set by --set components.robot.isolation=proces)"
+    )
+
+
 @pytest.mark.parametrize(
     ("item", "expected"),
     [
+        (
+            "components.robt.isolation=process",
+            "--set: components.robt.isolation=process: "
+            "unknown component 'robt'; did you mean 'robot'?",
+        ),
+        ("components.robot=1", "--set: components.robot=1: expected components.NAME.KEY=VALUE"),
         ("no equals sign", "--set: no equals sign: expected KEY=VALUE, e.g. stop_time=10"),
         ("=3", "--set: =3: expected KEY=VALUE"),
         ("robt.x=1", "--set: robt.x=1: unknown component 'robt'; did you mean 'robot'?"),

@@ -5,8 +5,10 @@ YAML 1.2 does; YAML 1.1 wants ``1.0e+6``), rejects duplicate keys and reports a 
 (``2020-13-45``, ``!!int 1.5``) as a YAML error with its line, like a syntax error.
 
 ``component.variable=value`` sets a start value (FMU component) or a parameter (Python
-component); ``key=value`` sets a top-level key; ``algorithm.type=jacobi`` and
-``output.variables=[...]`` set a key of those sections. VALUE is read as YAML (``3``, ``1e-4``,
+component); ``components.NAME.KEY=value`` any other setting of a component
+(``components.robot.isolation=process``, ``components.robot.solver.method=cvode``);
+``key=value`` sets a top-level key; ``algorithm.type=jacobi`` and ``output.variables=[...]``
+set a key of those sections. VALUE is read as YAML (``3``, ``1e-4``,
 ``true``, ``[7, 300]``, ``A``).
 """
 
@@ -118,6 +120,8 @@ def _apply(document: dict[str, Any], key: str, value: Any, item: str, top: Colle
     components = components if isinstance(components, dict) else {}
     if dot and head in components:
         return _set_component(components[head], head, rest, value)
+    if dot and head == "components" and "components" not in components:
+        return _set_component_key(components, rest, value, item)
     if dot and head in _SECTIONS and head in top:
         section = document.get(head)
         if not isinstance(section, dict):
@@ -132,6 +136,26 @@ def _apply(document: dict[str, Any], key: str, value: Any, item: str, top: Colle
         raise config_error("--set", item, problem)
     document[key] = value
     return key
+
+
+def _set_component_key(components: dict[str, Any], path: str, value: Any, item: str) -> str:
+    """``components.NAME.KEY[.KEY...]=VALUE``: any setting of a component (``isolation``,
+    ``solver.method``, ``interface``, ...); the schema checks the result."""
+    name, _, keys = path.partition(".")
+    if name not in components:
+        problem = f"unknown component {name!r}{did_you_mean(name, components)}"
+        raise config_error("--set", item, problem)
+    parts = keys.split(".")
+    if not keys or not all(part.strip() for part in parts):
+        raise config_error("--set", item, "expected components.NAME.KEY=VALUE")
+    node = components[name]
+    for part in parts[:-1]:
+        if not isinstance(node, dict):
+            break
+        node = node.setdefault(part, {})
+    if isinstance(node, dict):
+        node[parts[-1]] = value
+    return f"components.{path}"
 
 
 def _set_component(spec: Any, name: str, variable: str, value: Any) -> str:
