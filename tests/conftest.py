@@ -1,8 +1,10 @@
-"""Shared fixtures: the robot FMUs (built once per session) and test-model FMUs."""
+"""Shared fixtures: the robot FMUs (built once per session) and test-model FMUs; and a
+session-wide check that no test leaves an extracted FMU in the temporary folder."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import tempfile
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
@@ -40,3 +42,14 @@ def test_model_fmu(tmp_path_factory: pytest.TempPathFactory) -> Callable[..., Pa
         return built[key]
 
     return build
+
+
+@pytest.fixture(scope="session", autouse=True)
+def no_extracted_fmus_left() -> Iterator[None]:
+    """Every ``fmrac_cosim_*`` folder the session makes in the temp dir is gone at its end
+    (tests of crashes point TMPDIR of their subprocess to a folder of their own)."""
+    temp = Path(tempfile.gettempdir())
+    before = set(temp.glob("fmrac_cosim_*"))
+    yield
+    left = sorted(str(p) for p in set(temp.glob("fmrac_cosim_*")) - before)
+    assert not left, f"extracted FMU folders left behind: {left}"

@@ -323,7 +323,9 @@ def test_rows_survive_a_crashing_fmu(
     lines = ["name: f", "stop_time: 1.0", "step_size: 0.1", "components:"]
     config.write_text("\n".join([*lines, f"  f: {{fmu: {fmu}, start_values: {values}}}", ""]))
     command = [sys.executable, "-m", "fmrac_cosim", "run", str(config), "-o", str(tmp_path)]
-    proc = subprocess.run([*command, "--path", "fast"], capture_output=True, text=True)
+    (tmp := tmp_path / "tmp").mkdir()  # a crash leaves the extracted FMU: keep it in here
+    env = dict(os.environ, TMPDIR=str(tmp))
+    proc = subprocess.run([*command, "--path", "fast"], capture_output=True, text=True, env=env)
     assert proc.returncode == -sig, proc.stderr
     data = read_csv(str(tmp_path / "f.csv"))
     np.testing.assert_allclose(data["time"], np.arange(5) * 0.1)

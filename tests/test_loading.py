@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import simulate_fmu
+from fmpy import extract, simulate_fmu
 
 from fmrac_cosim.cli import main
 from fmrac_cosim.config.loader import config_from_dict
@@ -23,12 +23,13 @@ def lag_config(fmu: Path, **component: object) -> str:
 
 @pytest.mark.parametrize("version", [2, 3])
 def test_fmu_lacking_optional_functions_runs(
-    test_model_fmu: Callable[..., Path], version: int
+    test_model_fmu: Callable[..., Path], version: int, tmp_path: Path
 ) -> None:
     """Lag (CS only) has no FMU-state/derivative functions: fmpy refuses it, we run it."""
     fmu = test_model_fmu("Lag", version)
+    unzipped = extract(str(fmu), str(tmp_path / "lag"))  # fmpy leaves its own when it fails
     with pytest.raises(Exception, match="undefined symbol"):
-        simulate_fmu(str(fmu), stop_time=1.0)
+        simulate_fmu(unzipped, stop_time=1.0)
     doc = {"stop_time": 2.0, "step_size": 0.01, "components": {"lag": {"fmu": str(fmu)}}}
     report = run_config(config_from_dict(doc), progress=False)
     assert report.outcome.status == "completed"

@@ -129,10 +129,15 @@ class RobotME:
             modelIdentifier=md.modelExchange.modelIdentifier,
             instanceName="robot",
         )
-        self._instantiate()
-        self.set_real(params)
-        self.set_int("coulomb", coulomb)
-        self.initialize()
+        try:
+            self._instantiate()
+            self.set_real(params)
+            self.set_int("coulomb", coulomb)
+            self.initialize()
+        except BaseException:  # a refused parameter: free the instance, remove the folder
+            self.fmu.freeInstance()
+            shutil.rmtree(self.unzip_dir, ignore_errors=True)
+            raise
 
     def _instantiate(self) -> None:
         if self.fmi3:
