@@ -9,8 +9,9 @@ arguments (FMI 3's ``bool*`` flags are written into zeroed int32 slots and read 
 Arrays of one FMU: ``f`` its address table (:func:`.ffi.fmu_table`), ``rs`` the state vector
 (``S_*``), ``w`` 9 rows of nx (states and work rows) and ``zw`` 3 rows of nz (indicators),
 both flat, and ``ev`` the shared scratch (event info as int32/float64, two int32 flags).
-The bool slots rely on a little-endian machine (x86-64, AArch64). Return codes ``OK``, ``TERMINATE``,
-``FMI_ERROR`` (``rs[S_FN]``: the function's table index, ``rs[S_STATUS]``: its status).
+The bool slots rely on a little-endian machine (x86-64, AArch64). Return codes ``OK``,
+``TERMINATE``, ``FMI_ERROR`` (``rs[S_FN]``: the function's table index, ``rs[S_STATUS]``: its
+status).
 """
 
 from __future__ import annotations
