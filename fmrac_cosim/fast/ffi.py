@@ -72,19 +72,6 @@ def ccall(typingctx, address, args):  # noqa: ANN001, ANN201
 
 
 @intrinsic
-def _f64_pointer(typingctx, address):  # noqa: ANN001, ANN201
-    """The integer ``address`` as a ``double*``."""
-    if not isinstance(address, types.Integer):
-        return None
-    ptr = types.CPointer(types.float64)
-
-    def codegen(context, builder, signature, llargs):  # noqa: ANN001, ANN202
-        return builder.inttoptr(llargs[0], context.get_value_type(ptr))
-
-    return ptr(address), codegen
-
-
-@intrinsic
 def unmanaged(typingctx, array):  # noqa: ANN001, ANN201
     """``array`` without its reference count (a borrowed view): numba then needs no atomic
     increments and decrements for it and the views taken from it (the caller keeps it alive)."""
@@ -103,17 +90,24 @@ def unmanaged(typingctx, array):  # noqa: ANN001, ANN201
     return array(array), codegen
 
 
-@intrinsic
-def _i64_pointer(typingctx, address):  # noqa: ANN001, ANN201
-    """The integer ``address`` as an ``int64_t*``."""
-    if not isinstance(address, types.Integer):
-        return None
-    ptr = types.CPointer(types.int64)
+def _pointer_to(dtype: types.Type):  # noqa: ANN202
+    """A compiled ``(address) -> dtype*``: an integer address as a typed pointer."""
+    ptr = types.CPointer(dtype)
 
-    def codegen(context, builder, signature, llargs):  # noqa: ANN001, ANN202
-        return builder.inttoptr(llargs[0], context.get_value_type(ptr))
+    @intrinsic
+    def pointer(typingctx, address):  # noqa: ANN001, ANN202
+        if not isinstance(address, types.Integer):
+            return None
 
-    return ptr(address), codegen
+        def codegen(context, builder, signature, llargs):  # noqa: ANN001, ANN202
+            return builder.inttoptr(llargs[0], context.get_value_type(ptr))
+
+        return ptr(address), codegen
+
+    return pointer
+
+
+_f64_pointer, _i64_pointer = _pointer_to(types.float64), _pointer_to(types.int64)
 
 
 @njit(cache=True)
