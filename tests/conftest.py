@@ -3,6 +3,7 @@ session-wide check that no test leaves an extracted FMU in the temporary folder.
 
 from __future__ import annotations
 
+import os
 import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -45,11 +46,20 @@ def test_model_fmu(tmp_path_factory: pytest.TempPathFactory) -> Callable[..., Pa
 
 
 @pytest.fixture(scope="session", autouse=True)
-def no_extracted_fmus_left() -> Iterator[None]:
-    """Every ``fmrac_cosim_*`` folder the session makes in the temp dir is gone at its end
-    (tests of crashes point TMPDIR of their subprocess to a folder of their own)."""
-    temp = Path(tempfile.gettempdir())
-    before = set(temp.glob("fmrac_cosim_*"))
-    yield
-    left = sorted(str(p) for p in set(temp.glob("fmrac_cosim_*")) - before)
+def no_extracted_fmus_left(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """The session's temporary files go to a folder of its own (TMPDIR too, for subprocesses),
+    so other processes on the machine cannot disturb the check that at the end no
+    ``fmrac_cosim_*`` folder is left in it (crash tests give their subprocess its own)."""
+    folder = tmp_path_factory.mktemp("tmpdir")
+    saved = tempfile.tempdir, os.environ.get("TMPDIR")
+    tempfile.tempdir, os.environ["TMPDIR"] = str(folder), str(folder)
+    try:
+        yield
+    finally:
+        tempfile.tempdir = saved[0]
+        if saved[1] is None:
+            os.environ.pop("TMPDIR", None)
+        else:
+            os.environ["TMPDIR"] = saved[1]
+    left = sorted(str(p) for p in folder.glob("fmrac_cosim_*"))
     assert not left, f"extracted FMU folders left behind: {left}"

@@ -31,16 +31,34 @@ static void emit(const fmi2CallbackFunctions *cb, const char *name, fmi2Status s
     }
 }
 
+static void vlog_status(const Instance *inst, fmi2Status status, const char *format,
+                        va_list args)
+{
+    char message[GLUE_MESSAGE_SIZE];
+    vsnprintf(message, sizeof message, format, args);
+    emit(&inst->callbacks, inst->name, status, "logStatusError", message);
+}
+
+/* Log a failure with the status the call returns (Discard, Error, Fatal). */
+static void log_status(const Instance *inst, fmi2Status status, const char *format, ...)
+    MODEL_PRINTF_FORMAT(3, 4);
+
+static void log_status(const Instance *inst, fmi2Status status, const char *format, ...)
+{
+    va_list args;
+    va_start(args, format);
+    vlog_status(inst, status, format, args);
+    va_end(args);
+}
+
 static void log_error(const Instance *inst, const char *format, ...) MODEL_PRINTF_FORMAT(2, 3);
 
 static void log_error(const Instance *inst, const char *format, ...)
 {
-    char message[GLUE_MESSAGE_SIZE];
     va_list args;
     va_start(args, format);
-    vsnprintf(message, sizeof message, format, args);
+    vlog_status(inst, fmi2Error, format, args);
     va_end(args);
-    emit(&inst->callbacks, inst->name, fmi2Error, "logStatusError", message);
 }
 
 void model_log_event(const ModelInstance *m, const char *format, ...)
@@ -100,6 +118,14 @@ static bool size_ok(Instance *inst, const char *fn, const char *what, size_t n, 
         return false;
     }
     return true;
+}
+
+/* The checks of a call passing the state/derivative/indicator vector: mode, size, array. */
+static bool vector_ok(Instance *inst, const char *fn, unsigned mask, const char *what, size_t n,
+                      size_t expected, const void *values)
+{
+    return allowed(inst, fn, mask) && size_ok(inst, fn, what, n, expected) &&
+           arrays_given(inst, fn, n, values, values);
 }
 
 static fmi2Status not_supported(fmi2Component c, const char *fn)
@@ -568,10 +594,8 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
         return fmi2Discard;
     case CS_STEP_ERROR: break;
     }
-    char message[GLUE_MESSAGE_SIZE];
-    snprintf(message, sizeof message, "fmi2DoStep: %s (t = %.17g, step %.17g)", fail.problem,
-             currentCommunicationPoint, communicationStepSize);
-    emit(&inst->callbacks, inst->name, (fmi2Status)fail.status, "logStatusError", message);
+    log_status(inst, (fmi2Status)fail.status, "fmi2DoStep: %s (t = %.17g, step %.17g)",
+               fail.problem, currentCommunicationPoint, communicationStepSize);
     return (fmi2Status)fail.status;
 }
 
@@ -687,8 +711,7 @@ fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t n
 {
     Instance *inst = (Instance *)c;
     const char *fn = "fmi2SetContinuousStates";
-    if (!allowed(inst, fn, MODE_CONTINUOUS) || !size_ok(inst, fn, "nx", nx, NX) ||
-        !arrays_given(inst, fn, nx, x, x)) {
+    if (!vector_ok(inst, fn, MODE_CONTINUOUS, "nx", nx, NX, x)) {
         return fmi2Error;
     }
     model_set_states(&inst->model, x);
@@ -699,17 +722,14 @@ fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx
 {
     Instance *inst = (Instance *)c;
     const char *fn = "fmi2GetDerivatives";
-    if (!allowed(inst, fn, MASK_EVALUATE) || !size_ok(inst, fn, "nx", nx, NX) ||
-        !arrays_given(inst, fn, nx, derivatives, derivatives)) {
+    if (!vector_ok(inst, fn, MASK_EVALUATE, "nx", nx, NX, derivatives)) {
         return fmi2Error;
     }
 #if HAS_DERIVATIVE_CHECK
     EvalStatus status = EVAL_ERROR;
     const char *problem = model_derivative_problem(&inst->model, &status);
     if (problem) {
-        char message[GLUE_MESSAGE_SIZE];
-        snprintf(message, sizeof message, "%s: %s (t = %.17g)", fn, problem, inst->model.time);
-        emit(&inst->callbacks, inst->name, (fmi2Status)status, "logStatusError", message);
+        log_status(inst, (fmi2Status)status, "%s: %s (t = %.17g)", fn, problem, inst->model.time);
         return (fmi2Status)status;
     }
 #endif
@@ -721,8 +741,7 @@ fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], s
 {
     Instance *inst = (Instance *)c;
     const char *fn = "fmi2GetEventIndicators";
-    if (!allowed(inst, fn, MASK_EVALUATE) || !size_ok(inst, fn, "ni", ni, NZ) ||
-        !arrays_given(inst, fn, ni, eventIndicators, eventIndicators)) {
+    if (!vector_ok(inst, fn, MASK_EVALUATE, "ni", ni, NZ, eventIndicators)) {
         return fmi2Error;
     }
     model_event_indicators(&inst->model, eventIndicators);
@@ -733,8 +752,7 @@ fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx)
 {
     Instance *inst = (Instance *)c;
     const char *fn = "fmi2GetContinuousStates";
-    if (!allowed(inst, fn, MASK_EVALUATE) || !size_ok(inst, fn, "nx", nx, NX) ||
-        !arrays_given(inst, fn, nx, x, x)) {
+    if (!vector_ok(inst, fn, MASK_EVALUATE, "nx", nx, NX, x)) {
         return fmi2Error;
     }
     model_get_states(&inst->model, x);
@@ -745,8 +763,7 @@ fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal
 {
     Instance *inst = (Instance *)c;
     const char *fn = "fmi2GetNominalsOfContinuousStates";
-    if (!allowed(inst, fn, MASK_ANY) || !size_ok(inst, fn, "nx", nx, NX) ||
-        !arrays_given(inst, fn, nx, x_nominal, x_nominal)) {
+    if (!vector_ok(inst, fn, MASK_ANY, "nx", nx, NX, x_nominal)) {
         return fmi2Error;
     }
     for (size_t i = 0; i < nx; i++) {

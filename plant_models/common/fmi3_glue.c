@@ -7,8 +7,8 @@
  * unless OMIT_OPTIONAL_FUNCTIONS is defined (then the FMU-state, dependency and derivative
  * functions are left out, to test importers); Scheduled Execution, clocks, configuration
  * mode, dependencies and directional/adjoint derivatives return fmi3Error with a log message,
- * as do getters and setters of types the model has no variables of. Errors are always logged; event messages
- * only with debug logging on.
+ * as do getters and setters of types the model has no variables of. Errors are always
+ * logged; event messages only with debug logging on.
  */
 #include "fmi3Functions.h"
 #include "cosim.h"
@@ -24,19 +24,37 @@ typedef struct {
 
 /* ---- logging ------------------------------------------------------------------------------ */
 
-static void log_error(const Instance *inst, const char *format, ...) MODEL_PRINTF_FORMAT(2, 3);
-
-static void log_error(const Instance *inst, const char *format, ...)
+static void vlog_status(const Instance *inst, fmi3Status status, const char *format,
+                        va_list args)
 {
     if (!inst->logMessage) {
         return;
     }
     char message[GLUE_MESSAGE_SIZE];
+    vsnprintf(message, sizeof message, format, args);
+    inst->logMessage(inst->environment, status, "logStatusError", message);
+}
+
+/* Log a failure with the status the call returns (Discard, Error, Fatal). */
+static void log_status(const Instance *inst, fmi3Status status, const char *format, ...)
+    MODEL_PRINTF_FORMAT(3, 4);
+
+static void log_status(const Instance *inst, fmi3Status status, const char *format, ...)
+{
     va_list args;
     va_start(args, format);
-    vsnprintf(message, sizeof message, format, args);
+    vlog_status(inst, status, format, args);
     va_end(args);
-    inst->logMessage(inst->environment, fmi3Error, "logStatusError", message);
+}
+
+static void log_error(const Instance *inst, const char *format, ...) MODEL_PRINTF_FORMAT(2, 3);
+
+static void log_error(const Instance *inst, const char *format, ...)
+{
+    va_list args;
+    va_start(args, format);
+    vlog_status(inst, fmi3Error, format, args);
+    va_end(args);
 }
 
 void model_log_event(const ModelInstance *m, const char *format, ...)
@@ -95,6 +113,14 @@ static bool size_ok(Instance *inst, const char *fn, const char *what, size_t n, 
         return false;
     }
     return true;
+}
+
+/* The checks of a call passing the state/derivative/indicator vector: mode, size, pointer. */
+static bool vector_ok(Instance *inst, const char *fn, unsigned mask, const char *what, size_t n,
+                      size_t expected, const void *values)
+{
+    return allowed(inst, fn, mask) && size_ok(inst, fn, what, n, expected) &&
+           pointers_given(inst, fn, expected == 0 || values);
 }
 
 static fmi3Status not_supported(fmi3Instance instance, const char *fn)
@@ -862,13 +888,8 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     *terminateSimulation = result == CS_STEP_TERMINATE;
     *lastSuccessfulTime = inst->model.time;
     if (result == CS_STEP_ERROR) {
-        if (inst->logMessage) {
-            char message[GLUE_MESSAGE_SIZE];
-            snprintf(message, sizeof message, "fmi3DoStep: %s (t = %.17g, step %.17g)",
-                     fail.problem, currentCommunicationPoint, communicationStepSize);
-            inst->logMessage(inst->environment, (fmi3Status)fail.status, "logStatusError",
-                             message);
-        }
+        log_status(inst, (fmi3Status)fail.status, "fmi3DoStep: %s (t = %.17g, step %.17g)",
+                   fail.problem, currentCommunicationPoint, communicationStepSize);
         return (fmi3Status)fail.status;
     }
     return fmi3OK;
@@ -961,9 +982,8 @@ fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 cont
 {
     Instance *inst = (Instance *)instance;
     const char *fn = "fmi3SetContinuousStates";
-    if (!allowed(inst, fn, MODE_CONTINUOUS) ||
-        !size_ok(inst, fn, "nContinuousStates", nContinuousStates, NX) ||
-        !pointers_given(inst, fn, NX == 0 || continuousStates)) {
+    if (!vector_ok(inst, fn, MODE_CONTINUOUS, "nContinuousStates", nContinuousStates, NX,
+                   continuousStates)) {
         return fmi3Error;
     }
     model_set_states(&inst->model, continuousStates);
@@ -975,21 +995,15 @@ fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 
 {
     Instance *inst = (Instance *)instance;
     const char *fn = "fmi3GetContinuousStateDerivatives";
-    if (!allowed(inst, fn, MASK_EVALUATE) ||
-        !size_ok(inst, fn, "nContinuousStates", nContinuousStates, NX) ||
-        !pointers_given(inst, fn, NX == 0 || derivatives)) {
+    if (!vector_ok(inst, fn, MASK_EVALUATE, "nContinuousStates", nContinuousStates, NX,
+                   derivatives)) {
         return fmi3Error;
     }
 #if HAS_DERIVATIVE_CHECK
     EvalStatus status = EVAL_ERROR;
     const char *problem = model_derivative_problem(&inst->model, &status);
     if (problem) {
-        if (inst->logMessage) {
-            char message[GLUE_MESSAGE_SIZE];
-            snprintf(message, sizeof message, "%s: %s (t = %.17g)", fn, problem,
-                     inst->model.time);
-            inst->logMessage(inst->environment, (fmi3Status)status, "logStatusError", message);
-        }
+        log_status(inst, (fmi3Status)status, "%s: %s (t = %.17g)", fn, problem, inst->model.time);
         return (fmi3Status)status;
     }
 #endif
@@ -1002,9 +1016,8 @@ fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndica
 {
     Instance *inst = (Instance *)instance;
     const char *fn = "fmi3GetEventIndicators";
-    if (!allowed(inst, fn, MASK_EVALUATE) ||
-        !size_ok(inst, fn, "nEventIndicators", nEventIndicators, NZ) ||
-        !pointers_given(inst, fn, NZ == 0 || eventIndicators)) {
+    if (!vector_ok(inst, fn, MASK_EVALUATE, "nEventIndicators", nEventIndicators, NZ,
+                   eventIndicators)) {
         return fmi3Error;
     }
     model_event_indicators(&inst->model, eventIndicators);
@@ -1016,9 +1029,8 @@ fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuous
 {
     Instance *inst = (Instance *)instance;
     const char *fn = "fmi3GetContinuousStates";
-    if (!allowed(inst, fn, MASK_EVALUATE) ||
-        !size_ok(inst, fn, "nContinuousStates", nContinuousStates, NX) ||
-        !pointers_given(inst, fn, NX == 0 || continuousStates)) {
+    if (!vector_ok(inst, fn, MASK_EVALUATE, "nContinuousStates", nContinuousStates, NX,
+                   continuousStates)) {
         return fmi3Error;
     }
     model_get_states(&inst->model, continuousStates);
@@ -1030,9 +1042,7 @@ fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 
 {
     Instance *inst = (Instance *)instance;
     const char *fn = "fmi3GetNominalsOfContinuousStates";
-    if (!allowed(inst, fn, MASK_ANY) ||
-        !size_ok(inst, fn, "nContinuousStates", nContinuousStates, NX) ||
-        !pointers_given(inst, fn, NX == 0 || nominals)) {
+    if (!vector_ok(inst, fn, MASK_ANY, "nContinuousStates", nContinuousStates, NX, nominals)) {
         return fmi3Error;
     }
     for (size_t i = 0; i < nContinuousStates; i++) {
