@@ -59,10 +59,15 @@ def model_description_path(model_dir: Path, fmi_version: int) -> Path:
 def source_files(model_dir: Path, fmi_version: int) -> list[Path]:
     """Every file an FMU of this model and version is built from (for the staleness check)."""
     model_dir = Path(model_dir)
-    files = [p for pattern in _C_FILES for p in sorted(model_dir.glob(pattern))]
-    files += sorted(COMMON_DIR.glob("*.h")) + [COMMON_DIR / GLUE[fmi_version]]
+    files = _c_sources(model_dir, fmi_version)
     files += [model_dir / "buildDescription.xml", model_description_path(model_dir, fmi_version)]
     return files
+
+
+def _c_sources(model_dir: Path, fmi_version: int) -> list[Path]:
+    """The model's C files and headers, then the shared headers and the version's glue."""
+    files = [p for pattern in _C_FILES for p in sorted(model_dir.glob(pattern))]
+    return files + sorted(COMMON_DIR.glob("*.h")) + [COMMON_DIR / GLUE[fmi_version]]
 
 
 def build_fmu(model_dir: Path, fmi_version: int = 2, out_dir: Path | None = None) -> Path:
@@ -161,8 +166,7 @@ def _stage(model_dir: Path, fmi_version: int, identifier: str, unzip_dir: Path) 
     sources = unzip_dir / "sources"
     sources.mkdir(parents=True)
     shutil.copy2(model_description_path(model_dir, fmi_version), unzip_dir / "modelDescription.xml")
-    common = sorted(COMMON_DIR.glob("*.h")) + [COMMON_DIR / GLUE[fmi_version]]
-    for src in [p for pattern in _C_FILES for p in model_dir.glob(pattern)] + common:
+    for src in _c_sources(model_dir, fmi_version):
         if (sources / src.name).exists():
             raise BuildError(f"{model_dir.name}: {src.name} clashes with a file of the same name")
         shutil.copy2(src, sources / src.name)

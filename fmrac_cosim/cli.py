@@ -21,11 +21,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
     config = load_config(args.config, args.set or ())
     report = run_config(config, Path(args.output), path=args.path)
     outcome = report.outcome
-    if not outcome.ok and outcome.last_recorded is None:  # failed before the first row
-        print(f"error: {config.name}: {outcome.message}; the run did not start", file=sys.stderr)
-        return 2
     if not outcome.ok:
-        kept = outcome.last_recorded if outcome.last_recorded is not None else outcome.end_time
+        kept = outcome.last_recorded
+        if kept is None:  # failed before the first row
+            print(
+                f"error: {config.name}: {outcome.message}; the run did not start", file=sys.stderr
+            )
+            return 2
         print(
             f"error: {config.name}: {outcome.message}; results up to t = {kept:.9g} s "
             f"kept in {report.csv}",

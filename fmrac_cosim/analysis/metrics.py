@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from ..config.overrides import config_error, did_you_mean
+from ..config.overrides import config_error, did_you_mean, show
 from ..observers import RunOutcome, RunResult
 
 SIGNAL_KINDS = ("rms", "max_abs", "mean_abs", "final")
@@ -143,7 +143,7 @@ def parse_metrics(
 ) -> tuple[MetricSpec, ...]:
     """Metric specs from a YAML list; a ``ConfigError`` names ``file``, the key and the rule."""
     if not isinstance(items, list):
-        raise config_error(file, key, f"expected a list of metrics, got {_show(items)}")
+        raise config_error(file, key, f"expected a list of metrics, got {show(items)}")
     specs: list[MetricSpec] = []
     for i, item in enumerate(items):
         spec = parse_metric(item, windows or {}, file, f"{key}[{i}]")
@@ -158,16 +158,16 @@ def parse_metric(
 ) -> MetricSpec:
     """One metric spec (see the module docstring)."""
     if not isinstance(item, dict):
-        raise config_error(file, key, f"expected a mapping {{name, kind, ...}}, got {_show(item)}")
+        raise config_error(file, key, f"expected a mapping {{name, kind, ...}}, got {show(item)}")
     for extra in (k for k in item if k not in _KEYS):
         raise config_error(file, f"{key}.{extra}", "unknown key" + did_you_mean(extra, _KEYS))
     name, kind = item.get("name"), item.get("kind")
     if not isinstance(name, str) or not _NAME.match(name):
         expected = "an identifier ([A-Za-z_][A-Za-z0-9_]*)"
-        raise config_error(file, f"{key}.name", f"expected {expected}, got {_show(name)}")
+        raise config_error(file, f"{key}.name", f"expected {expected}, got {show(name)}")
     if kind not in KINDS:
         close = did_you_mean(str(kind), KINDS) if isinstance(kind, str) else ""
-        problem = f"expected one of {', '.join(KINDS)}, got {_show(kind)}"
+        problem = f"expected one of {', '.join(KINDS)}, got {show(kind)}"
         raise config_error(file, f"{key}.kind", problem + (close if "did" in close else ""))
     if kind in OUTCOME_KINDS:
         for extra in (k for k in ("signal", "window") if k in item):
@@ -181,7 +181,7 @@ def parse_metric(
 def _signal(text: Any, file: object, key: str) -> Signal:
     if not isinstance(text, str):
         expected = "a column 'component.variable' or an error 'a - b'"
-        problem = "required key missing" if text is None else f"got {_show(text)}"
+        problem = "required key missing" if text is None else f"got {show(text)}"
         raise config_error(file, key, f"{problem}; expected {expected}")
     try:
         return Signal.parse(text)
@@ -202,19 +202,14 @@ def parse_window(
     numbers = isinstance(value, list) and all(_is_number(v) for v in value)
     if not numbers or len(value) != 2 or math.isnan(sum(value)) or not value[0] < value[1]:
         expected = "a window [t0, t1] with t0 < t1, or a window's name"
-        raise config_error(file, key, f"expected {expected}, got {_show(value)}")
+        raise config_error(file, key, f"expected {expected}, got {show(value)}")
     if not math.isfinite(value[0]):
-        raise config_error(file, key, f"expected a finite t0, got {_show(value)}")
+        raise config_error(file, key, f"expected a finite t0, got {show(value)}")
     return float(value[0]), float(value[1])
 
 
 def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
-def _show(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
 
 
 __all__ = [

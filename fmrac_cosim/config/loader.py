@@ -25,8 +25,8 @@ from .model import (
     VariableMap,
     VariableRef,
 )
-from .overrides import apply_overrides, config_error, did_you_mean
-from .validation import SCHEMA, Invalid, check_schema, fail, read_yaml, show
+from .overrides import apply_overrides, config_error, did_you_mean, show
+from .validation import SCHEMA, Invalid, check_schema, fail, read_yaml
 
 _TOLERANCE = 1e-9  # relative, for "a whole multiple of step_size"
 _FMU_ONLY = ("start_values", "solver", "interface", "map", "isolation", "timeout")
@@ -34,25 +34,29 @@ _FMU_ONLY = ("start_values", "solver", "interface", "map", "isolation", "timeout
 
 def load_config(path: str | Path, overrides: Sequence[str] = ()) -> RunConfig:
     """Read, validate and type the YAML config at ``path``, after ``--set`` ``overrides``."""
-    try:
-        document = read_yaml(Path(path))
-    except Invalid as error:
-        raise config_error(path, error.key, error.problem) from None
-    return _build(document, Path(os.path.abspath(path)), overrides, str(path))
+    return _build(_read(path), Path(os.path.abspath(path)), overrides, str(path))
 
 
 def read_document(path: str | Path) -> dict[str, Any]:
     """The YAML document at ``path`` as written (no defaults filled in), for tools such as
     sweeps that build many configs from it with ``config_from_dict(document, path, ...)``."""
+    document = _read(path)
+    if not isinstance(document, dict):
+        raise config_error(path, "", _not_a_mapping(document))
+    return document
+
+
+def _read(path: str | Path) -> Any:
+    """The parsed YAML of ``path``; a ConfigError naming the file if it cannot be read."""
     try:
-        document = read_yaml(Path(path))
+        return read_yaml(Path(path))
     except Invalid as error:
         raise config_error(path, error.key, error.problem) from None
-    if not isinstance(document, dict):
-        kind = f"{type(document).__name__} {show(document)}"
-        problem = f"expected a mapping (stop_time, step_size, components, ...), got {kind}"
-        raise config_error(path, "", problem)
-    return document
+
+
+def _not_a_mapping(document: Any) -> str:
+    kind = f"{type(document).__name__} {show(document)}"
+    return f"expected a mapping (stop_time, step_size, components, ...), got {kind}"
 
 
 def config_from_dict(
@@ -71,8 +75,7 @@ def _build(
     applied: dict[str, str] = {}
     try:
         if not isinstance(document, dict):
-            kind = f"{type(document).__name__} {show(document)}"
-            fail("", f"expected a mapping (stop_time, step_size, components, ...), got {kind}")
+            fail("", _not_a_mapping(document))
         document = copy.deepcopy(document)
         applied = apply_overrides(document, overrides, SCHEMA["properties"])
         check_schema(document)
@@ -262,9 +265,13 @@ def _solver(spec: dict[str, Any], key: str) -> SolverConfig:
 def _reference(text: str, key: str, names: Sequence[str]) -> VariableRef:
     """A schema-valid ``component.variable`` whose component exists."""
     ref = VariableRef.parse(text)
-    if ref.component not in names:
-        fail(key, f"unknown component {ref.component!r}{did_you_mean(ref.component, names)}")
+    _check_component(ref.component, key, names)
     return ref
+
+
+def _check_component(name: str, key: str, names: Sequence[str]) -> None:
+    if name not in names:
+        fail(key, f"unknown component {name!r}{did_you_mean(name, names)}")
 
 
 def _connections(items: list[dict[str, str]], names: Sequence[str]) -> tuple[Connection, ...]:
@@ -318,8 +325,7 @@ def _algorithm(spec: dict[str, Any], names: Sequence[str]) -> AlgorithmConfig:
     order = spec.get("order", names)
     for i, name in enumerate(order):
         key = f"algorithm.order[{i}]"
-        if name not in names:
-            fail(key, f"unknown component {name!r}{did_you_mean(name, names)}")
+        _check_component(name, key, names)
         if name in order[:i]:
             fail(key, f"{name!r} is listed twice; expected every component exactly once")
     missing = [name for name in names if name not in order]

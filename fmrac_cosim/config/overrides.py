@@ -48,7 +48,7 @@ class StrictLoader(yaml.SafeLoader):
         try:
             return super().construct_object(node, deep=deep)
         except _VALUE_ERRORS as exc:
-            problem = f"cannot read {_short(node.value)} as {node.tag.rsplit(':', 1)[-1]} ({exc})"
+            problem = f"cannot read {show(node.value)} as {node.tag.rsplit(':', 1)[-1]} ({exc})"
             raise yaml.constructor.ConstructorError(None, None, problem, node.start_mark) from exc
 
 
@@ -60,7 +60,8 @@ StrictLoader.add_implicit_resolver(
 )
 
 
-def _short(value: Any) -> str:
+def show(value: Any) -> str:
+    """``repr(value)``, cut to 60 characters."""
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 
@@ -74,13 +75,14 @@ def _one_line(text: str) -> str:
     return "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in text)
 
 
-def did_you_mean(word: str, choices: Iterable[str], lead: str = "one of ") -> str:
-    """``"; did you mean 'x'?"`` for a close match, else ``"; expected one of a, b"``."""
+def did_you_mean(word: str, choices: Iterable[str], lead: str | None = "one of ") -> str:
+    """``"; did you mean 'x'?"`` for a close match, else ``"; expected one of a, b"``
+    (nothing with ``lead=None``)."""
     names = [str(choice) for choice in choices]
     close = difflib.get_close_matches(str(word), names, n=1)
     if close:
         return f"; did you mean {close[0]!r}?"
-    return f"; expected {lead}{', '.join(names)}" if names else ""
+    return f"; expected {lead}{', '.join(names)}" if names and lead is not None else ""
 
 
 def apply_overrides(

@@ -18,7 +18,7 @@ from typing import Any, NoReturn
 import yaml
 from jsonschema import Draft202012Validator, ValidationError
 
-from .overrides import StrictLoader, did_you_mean
+from .overrides import StrictLoader, did_you_mean, show
 
 SCHEMA: dict[str, Any] = json.loads(
     resources.files(__package__).joinpath("schema.json").read_text()
@@ -144,8 +144,3 @@ def key_path(parts: Sequence[Any]) -> str:
     for part in parts:
         text += f"[{part}]" if isinstance(part, int) and not isinstance(part, bool) else f".{part}"
     return text.lstrip(".")
-
-
-def show(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."

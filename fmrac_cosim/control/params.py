@@ -8,12 +8,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any
+
+from .membership import MEMBERSHIP_FUNCTIONS
 
 Pair = tuple[float, float]
 
-MEMBERSHIP_KINDS = ("triangular", "gaussian", "trapezoidal")
+MEMBERSHIP_KINDS = tuple(MEMBERSHIP_FUNCTIONS)  # the shapes of .membership
 
 
 # -- coercion helpers (shared with the slaves, which map flat YAML values onto these) --------
@@ -63,11 +65,6 @@ def _coerce_pairs(obj: object, *, positive: tuple[str, ...], nonnegative: tuple[
 def _coerce_numbers(obj: object, *, positive: tuple[str, ...]) -> None:
     for name in positive:
         object.__setattr__(obj, name, as_number(name, getattr(obj, name), positive=True))
-
-
-def field_names(cls: type) -> tuple[str, ...]:
-    """The field names of a parameter dataclass."""
-    return tuple(f.name for f in fields(cls))
 
 
 # -- reference model ------------------------------------------------------------------------

@@ -21,6 +21,7 @@ F_SPAN, F_DZ, F_COUPLING, F_SIZE = 18, 19, 21, 22
 # RAC parameter vector
 (C_LAM, C_KD, C_GAMMA, C_D0, C_DELTA) = (0, 2, 4, 6, 8)
 C_SIGMA0, C_M0, C_L, C_G, C_KV1, C_KV2, C_SIZE = 10, 11, 12, 13, 14, 15, 16
+FMRAC_AUX = 46  # fmrac_step's aux: the samples (12), uf and g (4), the sums' terms (30)
 
 
 @njit(cache=True)
@@ -47,32 +48,42 @@ def reference_outputs(rp: np.ndarray, xm: np.ndarray, r: np.ndarray, y: np.ndarr
 
 
 @njit(cache=True)
+def _reference_substep(rp, q, dq, hs, r0, rh, r1):  # noqa: ANN001, ANN202
+    """One RK4 substep of one link's ``(q, dq)``; ``r`` at its start, middle and end."""
+    a0, a1, b = rp[R_A0], rp[R_A1], rp[R_B]
+    half = 0.5 * hs
+    k1q, k1v = dq, -a0 * q - a1 * dq + b * r0
+    q2, v2 = q + half * k1q, dq + half * k1v
+    k2q, k2v = v2, -a0 * q2 - a1 * v2 + b * rh
+    q3, v3 = q + half * k2q, dq + half * k2v
+    k3q, k3v = v3, -a0 * q3 - a1 * v3 + b * rh
+    q4, v4 = q + hs * k3q, dq + hs * k3v
+    k4q, k4v = v4, -a0 * q4 - a1 * v4 + b * r1
+    q = q + hs / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
+    dq = dq + hs / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+    return q, dq
+
+
+@njit(cache=True)
 def reference_advance(rp: np.ndarray, xm: np.ndarray, t: float, h: float, r: np.ndarray) -> None:
-    """RK4 with substeps from ``t`` to ``t + h``, ``r`` at the stage times; ``r`` <- r(t + h)."""
+    """RK4 with substeps from ``t`` to ``t + h``, ``r`` at the stage times; ``r`` <- r(t + h).
+
+    ``r`` is evaluated once at each of the ``2 substeps + 1`` times, in time order, and the
+    links advance substep by substep (each link's operations are those of the numpy model)."""
     n = int(rp[R_SUBSTEPS])
     n2 = 2 * n
-    rs = np.empty((2, n2 + 1))
-    for j in range(n2 + 1):
-        signal(rp, t + h * (j / n2), r)
-        rs[0, j] = r[0]
-        rs[1, j] = r[1]
-    a0, a1, b = rp[R_A0], rp[R_A1], rp[R_B]
     hs = h / n
-    half = 0.5 * hs
-    for link in range(2):
-        q, dq = xm[2 * link], xm[2 * link + 1]
-        for j in range(n):
-            r0, rh, r1 = rs[link, 2 * j], rs[link, 2 * j + 1], rs[link, 2 * j + 2]
-            k1q, k1v = dq, -a0 * q - a1 * dq + b * r0
-            q2, v2 = q + half * k1q, dq + half * k1v
-            k2q, k2v = v2, -a0 * q2 - a1 * v2 + b * rh
-            q3, v3 = q + half * k2q, dq + half * k2v
-            k3q, k3v = v3, -a0 * q3 - a1 * v3 + b * rh
-            q4, v4 = q + hs * k3q, dq + hs * k3v
-            k4q, k4v = v4, -a0 * q4 - a1 * v4 + b * r1
-            q = q + hs / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
-            dq = dq + hs / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
-        xm[2 * link], xm[2 * link + 1] = q, dq
+    q0, dq0, q1, dq1 = xm[0], xm[1], xm[2], xm[3]
+    signal(rp, t + h * (0 / n2), r)
+    start0, start1 = r[0], r[1]
+    for j in range(n):
+        signal(rp, t + h * ((2 * j + 1) / n2), r)
+        mid0, mid1 = r[0], r[1]
+        signal(rp, t + h * ((2 * j + 2) / n2), r)
+        q0, dq0 = _reference_substep(rp, q0, dq0, hs, start0, mid0, r[0])
+        q1, dq1 = _reference_substep(rp, q1, dq1, hs, start1, mid1, r[1])
+        start0, start1 = r[0], r[1]
+    xm[0], xm[1], xm[2], xm[3] = q0, dq0, q1, dq1
 
 
 @njit(cache=True)
@@ -94,7 +105,8 @@ def einsum_sum15(p: np.ndarray) -> float:
 
 @njit(cache=True)
 def _fmrac_link(fp, phi, xz, i, x, xm, r, aux) -> None:  # noqa: ANN001
-    """Link i's sample: aux[i] = s, aux[2+i] = E, aux[4+i] = ξ·ξ, aux[6+i] = ξφz, aux[8+i] = ‖Θ‖."""
+    """Link i's sample: aux[i] = s, aux[2+i] = E, aux[4+i] = ξ·ξ, aux[6+i] = ξφz, aux[8+i] = ‖Θ‖,
+    aux[10+i] = outside the dead zone; aux[16:46] is scratch for the two 15-term sums."""
     p00, p01, p10, p11 = fp[F_P], fp[F_P + 1], fp[F_P + 2], fp[F_P + 3]
     e0, e1 = xm[2 * i] - x[2 * i], xm[2 * i + 1] - x[2 * i + 1]
     s = p10 * e0 + p11 * e1
@@ -108,8 +120,7 @@ def _fmrac_link(fp, phi, xz, i, x, xm, r, aux) -> None:  # noqa: ANN001
     total = mu0 + mu1 + mu2
     xi = (mu0 / total, mu1 / total, mu2 / total)
     gain = fp[F_GP + i] * s
-    p_xz = np.empty(15)
-    p_th = np.empty(15)
+    p_xz, p_th = aux[16:31], aux[31:46]
     for j in range(3):
         for k in range(5):
             zk = x[k] if k < 4 else r[i]
@@ -127,12 +138,12 @@ def _fmrac_link(fp, phi, xz, i, x, xm, r, aux) -> None:  # noqa: ANN001
 def fmrac_step(fp, phi, xz, aux, x, xm, r, h, out) -> None:  # noqa: ANN001
     """u_k and the 12 FMRAC outputs into ``out`` from the sample; then φ advanced by ``h``.
 
-    ``phi`` and ``xz`` are (2, 3, 5) arrays flattened (C order)."""
+    ``phi`` and ``xz`` are (2, 3, 5) arrays flattened (C order); ``aux`` (``FMRAC_AUX``) holds
+    the per-link samples and the step's scratch, so the step allocates nothing."""
     for i in range(2):
         _fmrac_link(fp, phi, xz, i, x, xm, r, aux)
     x_x = x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3]
-    uf = np.empty(2)
-    g = np.empty(2)
+    uf, g = aux[12:14], aux[14:16]
     for i in range(2):
         uf[i] = fp[F_GP + i] * aux[i] * aux[4 + i] * (x_x + r[i] * r[i]) + aux[6 + i]
         b_ii = fp[F_B + i]

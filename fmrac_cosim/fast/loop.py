@@ -21,18 +21,7 @@ from numba import njit
 
 from .csvfmt import C_ON, append_row
 from .ffi import unmanaged
-from .me import (  # noqa: F401 - the integrator's names, for slaves.compiled_rk4
-    DIVERGED,
-    FMI_ERROR,
-    KERNEL_ERROR,
-    OK,
-    S_EVENTS,
-    S_FN,
-    S_STATUS,
-    S_TE,
-    TERMINATE,
-    robot_advance,
-)
+from .me import DIVERGED, OK
 from .nodes import N_NOUT, N_OUT, gather, read, step
 
 

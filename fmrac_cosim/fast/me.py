@@ -30,6 +30,19 @@ S_TE, S_TOL, S_SUBSTEPS, S_COMPLETED, S_AT_X0, S_FN, S_STATUS, S_EVENTS = range(
 RS_SIZE = 8
 
 
+def new_state(event_tolerance: float, substeps: int, needs_completed_step: bool) -> np.ndarray:
+    """An ME FMU's ``rs`` before its first step: no time event, not at the start point."""
+    rs = np.zeros(RS_SIZE)
+    rs[:4] = (np.nan, event_tolerance, substeps, float(needs_completed_step))
+    return rs
+
+
+def event_scratch() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``ev``: event info as int32 and as float64 (one buffer), and two int32 flags."""
+    info = np.zeros(4)
+    return info.view(np.int32), info, np.zeros(2, dtype=np.int32)
+
+
 @njit(cache=True)
 def fail(rs, fn, status) -> bool:  # noqa: ANN001
     """Record a Discard/Error/Fatal status of function ``fn``; True if it is one."""
@@ -46,21 +59,27 @@ def _row(a, r, n):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True)
+def _set_tx(f, rs, t, x) -> bool:  # noqa: ANN001
+    """setTime(t), setContinuousStates(x); True on a failure."""
+    if fail(rs, SET_TIME, ccall(f[SET_TIME], (f[0], t))):
+        return True
+    return fail(rs, SET_X, ccall(f[SET_X], (f[0], x.ctypes.data, x.size)))
+
+
+@njit(cache=True)
+def _get_dx(f, rs, dx) -> bool:  # noqa: ANN001
+    return fail(rs, GET_DX, ccall(f[GET_DX], (f[0], dx.ctypes.data, dx.size)))
+
+
+@njit(cache=True)
 def _deriv(f, rs, t, x, dx) -> bool:  # noqa: ANN001
-    c, n = f[0], x.size
-    if fail(rs, SET_TIME, ccall(f[SET_TIME], (c, t))):
-        return True
-    if fail(rs, SET_X, ccall(f[SET_X], (c, x.ctypes.data, n))):
-        return True
-    return fail(rs, GET_DX, ccall(f[GET_DX], (c, dx.ctypes.data, n)))
+    return _set_tx(f, rs, t, x) or _get_dx(f, rs, dx)
 
 
 @njit(cache=True)
 def _set_point(f, rs, t, xs, x) -> bool:  # noqa: ANN001
     x[:] = xs
-    if fail(rs, SET_TIME, ccall(f[SET_TIME], (f[0], t))):
-        return True
-    return fail(rs, SET_X, ccall(f[SET_X], (f[0], x.ctypes.data, x.size)))
+    return _set_tx(f, rs, t, x)
 
 
 @njit(cache=True)
@@ -72,10 +91,9 @@ def _rk4(f, rs, w, t, h) -> bool:  # noqa: ANN001
     if h <= 0.0:
         xs[:] = x0
         return False
-    if rs[S_AT_X0] != 0.0:
-        if fail(rs, GET_DX, ccall(f[GET_DX], (f[0], k1.ctypes.data, k1.size))):
-            return True
-    elif _deriv(f, rs, t, x0, k1):
+    # at the start point the FMU already holds (t, x0): only the derivatives are needed
+    failed = _get_dx(f, rs, k1) if rs[S_AT_X0] != 0.0 else _deriv(f, rs, t, x0, k1)
+    if failed:
         return True
     for i in range(x0.size):
         xs[i] = k1[i] * (0.5 * h) + x0[i]
@@ -154,13 +172,12 @@ def event_iteration(f, rs, w, zw, ev, enter, version) -> int:  # noqa: ANN001
     c, info, info_t = f[0], ev[0], ev[1]
     if enter and fail(rs, ENTER_EVENT, ccall(f[ENTER_EVENT], (c,))):
         return FMI_ERROR
-    terminate = False
     while True:
         if fail(rs, NEW_DISCRETE, _update_discrete(f, info, version)):
             return FMI_ERROR
-        terminate = terminate or info[1] != 0
-        if info[0] == 0 or info[1] != 0:
+        if info[0] == 0 or info[1] != 0:  # no new iteration needed, or terminate
             break
+    terminate = info[1] != 0
     rs[S_TE] = info_t[3] if info[4] != 0 else np.nan
     if fail(rs, ENTER_CONTINUOUS, ccall(f[ENTER_CONTINUOUS], (c,))):
         return FMI_ERROR

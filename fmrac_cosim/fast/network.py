@@ -16,7 +16,17 @@ from ..errors import SimulationError
 from ..master.system import System
 from . import nodes as nd_
 from .ffi import FUNCTIONS, N_FUNCTIONS, fmu_table
-from .me import FMI_ERROR, GET_REAL, KERNEL_ERROR, RS_SIZE, S_EVENTS, S_TE, SET_REAL
+from .me import (
+    FMI_ERROR,
+    GET_REAL,
+    KERNEL_ERROR,
+    RS_SIZE,
+    S_EVENTS,
+    S_TE,
+    SET_REAL,
+    event_scratch,
+    new_state,
+)
 from .plan import (
     FMRAC,
     KERNEL,
@@ -31,7 +41,7 @@ from .plan import (
     signal_source_vector,
 )
 
-_WS = {REF: nd_.REF_WS, FMRAC: nd_.FMRAC_WS, RAC: nd_.RAC_WS, PD: nd_.PD_WS, SIGNAL: 0}
+_WS = {REF: nd_.REF_WS, FMRAC: nd_.FMRAC_WS, RAC: nd_.RAC_WS, PD: nd_.PD_WS, SIGNAL: nd_.SIGNAL_WS}
 _PV = {REF: nd_.REF_PV, FMRAC: nd_.FMRAC_PV, RAC: nd_.RAC_PV, PD: nd_.PD_PV, SIGNAL: nd_.SIGNAL_PV}
 
 
@@ -55,8 +65,7 @@ class Network:
         order = list(config.algorithm.order) or list(config.components)
         self.order = np.array([system.names.index(name) for name in order], dtype=np.int64)
         jacobi = config.algorithm.type == "jacobi"
-        info = np.zeros(4)
-        self.ev = (info.view(np.int32), info, np.zeros(2, dtype=np.int32))
+        self.ev = event_scratch()
         self.net = (
             self.nd, self.order, jacobi, self.ftab, self.rs, self.mex, self.wflat, self.zflat,
             self.ev, self.py, self.ws, self.pv,
@@ -131,8 +140,9 @@ class Network:
             self.nd[i, nd_.N_ME] = m
             self.mex[m] = (w_size, model.nx, z_size, model.nz)
             w_size, z_size = w_size + 9 * model.nx, z_size + 3 * model.nz
-            completed = float(model.needs_completed_step)
-            self.rs[m, :4] = (np.nan, solver.event_tolerance, solver.substeps, completed)
+            self.rs[m] = new_state(
+                solver.event_tolerance, solver.substeps, model.needs_completed_step
+            )
         self.wflat, self.zflat = np.zeros(w_size), np.zeros(z_size)
 
     def _pythons(self) -> None:

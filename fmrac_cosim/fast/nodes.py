@@ -24,6 +24,9 @@ import numpy as np
 from numba import njit
 
 from .control import (
+    C_SIZE,
+    F_SIZE,
+    FMRAC_AUX,
     fmrac_step,
     pd_step,
     rac_step,
@@ -39,9 +42,9 @@ N_KIND, N_VER, N_FMU, N_ME, N_OUT, N_NOUT, N_IN, N_NIN, N_WS, N_PV, N_PY, N_OUT_
 N_COLUMNS = 12
 P_U, P_NU, P_Y, P_NY, P_S, P_NS, P_P, P_NP, P_KERNEL = range(9)
 P_COLUMNS = 9
-# controller workspaces (ws) and parameter vectors (pv), per kind
-REF_WS, FMRAC_WS, RAC_WS, PD_WS, SIGNAL_WS = 6, 72, 2, 0, 0  # xm, r | phi, xz, aux | theta
-REF_PV, FMRAC_PV, RAC_PV, PD_PV, SIGNAL_PV = 8, 22, 16, 4, 5
+# controller workspaces (ws: xm, r | phi, xz, aux | theta) and parameter vectors (pv), per kind
+REF_WS, FMRAC_WS, RAC_WS, PD_WS, SIGNAL_WS = 6, 60 + FMRAC_AUX, 2, 0, 0
+REF_PV, FMRAC_PV, RAC_PV, PD_PV, SIGNAL_PV = 8, F_SIZE, C_SIZE, 4, 5
 
 
 @njit(cache=True, inline="always")
@@ -53,19 +56,12 @@ def _failed(err, i, fn, status) -> bool:  # noqa: ANN001
 
 
 @njit(cache=True, inline="always")
-def _set_real(f, version, vrs, values) -> int:  # noqa: ANN001
+def _reals(f, fn, version, vrs, values) -> int:  # noqa: ANN001
+    """fmi2SetReal/GetReal or fmi3SetFloat64/GetFloat64 (``fn``) of ``values`` at ``vrs``."""
     n = vrs.size
     if version == 2:
-        return ccall(f[SET_REAL], (f[0], vrs.ctypes.data, n, values.ctypes.data))
-    return ccall(f[SET_REAL], (f[0], vrs.ctypes.data, n, values.ctypes.data, n))
-
-
-@njit(cache=True, inline="always")
-def _get_real(f, version, vrs, values) -> int:  # noqa: ANN001
-    n = vrs.size
-    if version == 2:
-        return ccall(f[GET_REAL], (f[0], vrs.ctypes.data, n, values.ctypes.data))
-    return ccall(f[GET_REAL], (f[0], vrs.ctypes.data, n, values.ctypes.data, n))
+        return ccall(f[fn], (f[0], vrs.ctypes.data, n, values.ctypes.data))
+    return ccall(f[fn], (f[0], vrs.ctypes.data, n, values.ctypes.data, n))
 
 
 @njit(cache=True, inline="always")
@@ -81,7 +77,8 @@ def gather(i, net, bus, gat, err) -> int:  # noqa: ANN001
         for j in range(o, o + n):
             v = bus[src[j]]
             values[j] = (v - offset[j]) / scale[j] if tf[j] != 0.0 else v
-        status = _set_real(net[3][nd[i, N_FMU]], nd[i, N_VER], gat[2][o : o + n], values[o : o + n])
+        f, vrs = net[3][nd[i, N_FMU]], gat[2][o : o + n]
+        status = _reals(f, SET_REAL, nd[i, N_VER], vrs, values[o : o + n])
         return FMI_ERROR if _failed(err, i, SET_REAL, status) else OK
     dst, r = gat[1], nd[i, N_PY]
     u = f64_view(net[9][r, P_U], net[9][r, P_NU])
@@ -138,7 +135,7 @@ def _step_python(i, net, t, h, err) -> int:  # noqa: ANN001
         reference_advance(rp, xm, t, h, r)
         reference_outputs(rp, xm, r, y)
     elif kind == FMRAC:
-        phi, xz, aux = ws[w : w + 30], ws[w + 30 : w + 60], ws[w + 60 : w + 72]
+        phi, xz, aux = ws[w : w + 30], ws[w + 30 : w + 60], ws[w + 60 : w + FMRAC_WS]
         fmrac_step(pv[p : p + FMRAC_PV], phi, xz, aux, u[0:4], u[4:8], u[8:10], h, y)
     elif kind == RAC:
         rac_step(pv[p : p + RAC_PV], ws[w : w + 2], u[0:4], u[4:8], u[8:10], h, y)
@@ -169,7 +166,8 @@ def read(i, net, busv, err) -> int:  # noqa: ANN001
         return OK
     bus = busv[0]
     if nd[i, N_KIND] <= CS:  # an FMU (ME or CS)
-        status = _get_real(net[3][nd[i, N_FMU]], nd[i, N_VER], busv[2][o : o + n], bus[o : o + n])
+        f, vrs = net[3][nd[i, N_FMU]], busv[2][o : o + n]
+        status = _reals(f, GET_REAL, nd[i, N_VER], vrs, bus[o : o + n])
         if _failed(err, i, GET_REAL, status):
             return FMI_ERROR
         if nd[i, N_OUT_TF] != 0:

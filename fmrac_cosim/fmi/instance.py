@@ -11,18 +11,17 @@ from __future__ import annotations
 import ctypes
 from collections.abc import Callable
 from contextlib import contextmanager, suppress
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 from fmpy.fmi1 import FMICallException
 
 from ..errors import FmuError, SimulationError
 from .archive import FmuArchive
-from .loading import load_library
-from .log import FmuLog
+from .loading import lacks, load_library
+from .log import STATUS_NAMES, FmuLog
 
 Kind = Literal["model_exchange", "co_simulation"]
-_STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 
 
 class FmuCallError(SimulationError):
@@ -39,19 +38,12 @@ class FmuInstance:
         self.log = FmuLog()
         self.fmi_version = archive.fmi_version
         self.time = 0.0
-        self._fmu = self._load()
+        self._fmu = load_library(archive, kind, instance_name)
         self.model_description = archive.model_description
         self._instantiated = False
         self.fatal = False  # a call returned Fatal: FMI forbids any further call
 
-    # -- loading and lifecycle ----------------------------------------------------------------
-    def _load(self) -> Any:
-        md = self.archive.model_description
-        interface = md.modelExchange if self.kind == "model_exchange" else md.coSimulation
-        if interface is None:
-            raise FmuError(f"{self.archive.path}: the FMU has no {self.kind} interface")
-        return load_library(self.archive.path, self.archive.unzip_dir, md, self.kind, self.name)
-
+    # -- lifecycle ------------------------------------------------------------------------------
     def instantiate(self) -> None:
         if self.fmi_version == 2:
             function = "fmi2Instantiate"
@@ -106,6 +98,7 @@ class FmuInstance:
             self._fmu.enterContinuousTimeMode()
 
     def do_step(self, t: float, dt: float) -> None:
+        self.time = t  # a failure is reported at the step's start
         with self._guard(f"fmi{self.fmi_version}DoStep"):
             self._fmu.doStep(currentCommunicationPoint=t, communicationStepSize=dt)
         self.time = t + dt
@@ -129,12 +122,12 @@ class FmuInstance:
     # -- typed values ---------------------------------------------------------------------------
     def set_value(self, type_name: str, vr: int, value: object) -> None:
         """Set one variable of any basic type (start values, events, parameters)."""
-        setter = _SETTERS[self.fmi_version][type_name]
+        setter = "set" + FUNCTION_TYPES[self.fmi_version][type_name]
         with self._guard(f"set {type_name} (value reference {vr})"):
             getattr(self._fmu, setter)([vr], [_coerce(type_name, value)])
 
     def get_value(self, type_name: str, vr: int) -> object:
-        getter = _GETTERS[self.fmi_version][type_name]
+        getter = "get" + FUNCTION_TYPES[self.fmi_version][type_name]
         with self._guard(f"get {type_name} (value reference {vr})"):
             return getattr(self._fmu, getter)([vr])[0]
 
@@ -142,9 +135,7 @@ class FmuInstance:
     def raw(self, function: str) -> Callable[..., int]:
         """The library's own ctypes function ``fmi2...``/``fmi3...`` (argtypes set by fmpy)."""
         if function in self._fmu.missing_functions:
-            raise FmuError(
-                f"{self.archive.path}: the FMU's binary lacks {function}, which this run needs"
-            )
+            raise FmuError(f"{self.archive.path}: {lacks(function)}")
         return getattr(self._fmu.dll, function)
 
     @property
@@ -170,7 +161,8 @@ class FmuInstance:
 
     def _error(self, function: str, status: int | None, detail: str = "") -> FmuCallError:
         self.fatal = self.fatal or status == 4
-        label = _STATUS[status] if status is not None and 0 <= status < 6 else detail or "failed"
+        known = status is not None and 0 <= status < len(STATUS_NAMES)
+        label = STATUS_NAMES[status] if known else detail or "failed"  # type: ignore[index]
         message = f"FMU {self.name!r} ({self.archive.path.name}): {function} returned {label}"
         message += f" at t = {self.time:.9g} s"
         if self.log.lines:
@@ -178,26 +170,14 @@ class FmuInstance:
         return FmuCallError(message, time=self.time)
 
 
-_SETTERS = {
-    2: {"Real": "setReal", "Integer": "setInteger", "Boolean": "setBoolean", "String": "setString"},
-    3: {
-        "Float64": "setFloat64",
-        "Float32": "setFloat32",
-        "Int32": "setInt32",
-        "Int64": "setInt64",
-        "Int16": "setInt16",
-        "Int8": "setInt8",
-        "UInt32": "setUInt32",
-        "UInt64": "setUInt64",
-        "UInt16": "setUInt16",
-        "UInt8": "setUInt8",
-        "Boolean": "setBoolean",
-        "String": "setString",
-        "Enumeration": "setInt64",
-    },
-}
-_SETTERS[2]["Enumeration"] = "setInteger"
-_GETTERS = {v: {k: "g" + s[1:] for k, s in table.items()} for v, table in _SETTERS.items()}
+# the type in the names of the FMI get/set functions (fmi2GetInteger, fmpy's setFloat64...)
+FUNCTION_TYPES: dict[int, dict[str, str]] = {
+    2: {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean",
+        "String": "String"},
+    3: {**{t: t for t in ("Float64", "Float32", "Int32", "Int64", "Int16", "Int8", "UInt32",
+                          "UInt64", "UInt16", "UInt8", "Boolean", "String")},
+        "Enumeration": "Int64"},
+}  # fmt: skip
 
 
 def _coerce(type_name: str, value: object) -> object:
@@ -218,3 +198,8 @@ def real_buffer(n: int) -> tuple[ctypes.Array, np.ndarray]:
 
 def vr_buffer(vrs: list[int]) -> ctypes.Array:
     return (ctypes.c_uint * max(len(vrs), 1))(*vrs)
+
+
+def size_args(fmi_version: int, n: int) -> tuple[int, ...]:
+    """The arguments after the buffer of a raw get/set call on ``n`` values (FMI 3's nValues)."""
+    return () if fmi_version == 2 else (n,)

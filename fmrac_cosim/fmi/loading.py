@@ -17,6 +17,7 @@ import fmpy
 from fmpy import fmi2, fmi3
 
 from ..errors import FmuError
+from .archive import FmuArchive
 
 _COMMON = ["Instantiate", "FreeInstance", "EnterInitializationMode", "ExitInitializationMode",
            "Terminate"]  # fmt: skip
@@ -43,7 +44,12 @@ class MissingFunction:
         self.__name__ = name
 
     def __call__(self, *args: Any) -> int:
-        raise FmuError(f"the FMU's binary lacks {self.__name__}, which this run needs")
+        raise FmuError(lacks(self.__name__))
+
+
+def lacks(function: str) -> str:
+    """The message for a run that needs an FMI function the FMU's binary lacks."""
+    return f"the FMU's binary lacks {function}, which this run needs"
 
 
 class _TolerantLibrary:
@@ -86,10 +92,14 @@ _CLASSES = {
 }
 
 
-def load_library(path: Path, unzip_dir: Path, md: Any, kind: str, name: str) -> Any:
-    """fmpy's FMU object for ``kind``; FmuError if the binary is absent or lacks a needed one."""
-    version = int(md.fmiVersion.split(".")[0])
+def load_library(archive: FmuArchive, kind: str, name: str) -> Any:
+    """fmpy's FMU object for ``kind``; FmuError if the FMU has no such interface, or the binary
+    is absent or lacks a function it needs."""
+    path, unzip_dir, md = archive.path, archive.unzip_dir, archive.model_description
+    version = archive.fmi_version
     interface = md.modelExchange if kind == "model_exchange" else md.coSimulation
+    if interface is None:
+        raise FmuError(f"{path}: the FMU has no {kind} interface")
     cls = _CLASSES.get((version, kind))
     if cls is None:
         raise FmuError(f"{path}: FMI {md.fmiVersion} is not supported")

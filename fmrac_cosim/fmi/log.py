@@ -9,7 +9,12 @@ from ctypes import byref
 
 from fmpy import calloc, fmi2, free
 
-_LABELS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+STATUS_NAMES = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")  # by fmi2Status/fmi3Status
+
+
+def status_label(status: int) -> str:
+    """The name of an FMI status, or the number if it is none of them."""
+    return STATUS_NAMES[status] if 0 <= status < len(STATUS_NAMES) else str(status)
 
 
 class FmuLog:
@@ -23,9 +28,8 @@ class FmuLog:
         self._fmi3_callback: object = None
 
     def add(self, status: int, category: bytes | None, message: bytes | None) -> None:
-        label = _LABELS[status] if 0 <= status < len(_LABELS) else str(status)
         text = (message or b"").decode("utf-8", "replace").strip()
-        self.lines.append(f"[{label}] {text}")
+        self.lines.append(f"[{status_label(status)}] {text}")
 
     def tail(self, n: int = 3) -> str:
         """The last ``n`` messages joined on one line ('' if there are none)."""
@@ -65,8 +69,7 @@ def _dispatch(env, instance, status, category, message):  # noqa: ANN001
     if log is not None:
         log.add(status, category, message)
     else:  # an FMU instantiated by fmpy itself in this process: print as fmpy does
-        label = _LABELS[status] if 0 <= status < len(_LABELS) else str(status)
-        print(f"[{label}] {(message or b'').decode('utf-8', 'replace')}")
+        print(f"[{status_label(status)}] {(message or b'').decode('utf-8', 'replace')}")
 
 
 _FMI2_DISPATCH = fmi2.fmi2CallbackLoggerTYPE(_dispatch)

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from fmpy import fmi2, fmi3
 
-from .instance import FmuInstance
+from .instance import FUNCTION_TYPES, FmuInstance, size_args, vr_buffer
 
 _CTYPES: dict[int, dict[str, Any]] = {
     2: {"Real": fmi2.fmi2Real, "Integer": fmi2.fmi2Integer, "Enumeration": fmi2.fmi2Integer,
@@ -26,7 +26,6 @@ _CTYPES: dict[int, dict[str, Any]] = {
         "UInt64": fmi3.fmi3UInt64, "UInt32": fmi3.fmi3UInt32, "UInt16": fmi3.fmi3UInt16,
         "UInt8": fmi3.fmi3UInt8, "Boolean": fmi3.fmi3Boolean, "Enumeration": fmi3.fmi3Int64},
 }  # fmt: skip
-_FUNCTION_TYPE = {"Enumeration": "Integer"}  # FMI 2 enumerations use fmi2Get/SetInteger
 
 
 def exchangeable(fmi_version: int, type_name: str) -> bool:
@@ -38,8 +37,8 @@ def exchangeable(fmi_version: int, type_name: str) -> bool:
 class _Group:
     positions: np.ndarray  # where this type's values go in the float vector
     offsets: np.ndarray  # where they are in the buffer
-    vrs: ctypes.Array
     buffer: ctypes.Array
+    args: tuple  # the raw get/set arguments after the component: vrs, nvr, buffer(, nValues)
     getter: Any
     setter: Any
     convert: Any  # float -> the Python value the ctypes buffer takes
@@ -66,7 +65,6 @@ class TypedAccess:
         elements = elements if elements is not None else [None] * len(vrs)
         sizes = sizes if sizes is not None else [1] * len(vrs)
         version = instance.fmi_version
-        self._tail = (lambda n: ()) if version == 2 else (lambda n: (n,))
         by_type = {t: [i for i, u in enumerate(types) if u == t] for t in types}
         self._groups = [
             self._group(version, t, pos, vrs, elements, sizes) for t, pos in by_type.items()
@@ -85,12 +83,14 @@ class TypedAccess:
         for i in pos:
             if vrs[i] not in first:
                 first[vrs[i]], offset = offset, offset + sizes[i]
-        fn = _function_name(version, type_name)
+        fn = FUNCTION_TYPES[version][type_name]
+        buffer = (_CTYPES[version][type_name] * offset)()
+        vr_array = vr_buffer(list(first))  # not empty: every group has a variable
         return _Group(
             positions=np.array(pos, dtype=np.intp),
             offsets=np.array([first[vrs[i]] + (elements[i] or 0) for i in pos], dtype=np.intp),
-            vrs=(ctypes.c_uint * len(first))(*first),
-            buffer=(_CTYPES[version][type_name] * offset)(),
+            buffer=buffer,
+            args=(vr_array, len(first), buffer, *size_args(version, offset)),
             getter=self.instance.raw(f"fmi{version}Get{fn}"),
             setter=self.instance.raw(f"fmi{version}Set{fn}"),
             names=(f"fmi{version}Get{fn}", f"fmi{version}Set{fn}"),
@@ -99,10 +99,7 @@ class TypedAccess:
         )
 
     def _read(self, g: _Group) -> None:
-        status = g.getter(
-            self.instance.component, g.vrs, len(g.vrs), g.buffer, *self._tail(len(g.buffer))
-        )
-        self.instance.check(status, g.names[0])
+        self.instance.check(g.getter(self.instance.component, *g.args), g.names[0])
 
     def get(self) -> np.ndarray:
         out = np.empty(self.n)
@@ -118,8 +115,7 @@ class TypedAccess:
                 self._read(g)
             for offset, v in zip(g.offsets, values[g.positions]):
                 g.buffer[offset] = g.convert(v)
-            status = g.setter(c, g.vrs, len(g.vrs), g.buffer, *self._tail(len(g.buffer)))
-            self.instance.check(status, g.names[1])
+            self.instance.check(g.setter(c, *g.args), g.names[1])
 
 
 def _converter(type_name: str) -> Any:
@@ -128,9 +124,3 @@ def _converter(type_name: str) -> Any:
     if type_name in ("Real", "Float64", "Float32"):
         return float
     return lambda v: int(round(v))
-
-
-def _function_name(version: int, type_name: str) -> str:
-    if version == 2:
-        return _FUNCTION_TYPE.get(type_name, type_name)
-    return "Int64" if type_name == "Enumeration" else type_name

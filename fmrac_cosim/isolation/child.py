@@ -23,6 +23,7 @@ from .protocol import (
     BIND,
     END,
     GET,
+    ID,
     INPUT_HANDLE,
     NO_ID,
     OK,
@@ -38,6 +39,7 @@ from .protocol import (
     pack_error,
 )
 
+_READ = 1 + TWO.size  # where a STEP request's two handle-set numbers start
 _PROGRESS: mmap.mmap | None = None  # the call running now (its opcode), for the master
 
 
@@ -111,7 +113,7 @@ def _serve(conn: Connection, slave: Slave) -> None:
                 slave.set_inputs(bound[message[1:5]], np.frombuffer(message, np.float64, -1, 5))
                 reply = ok
             elif op == GET:
-                reply = ok + slave.get_outputs(bound[message[1:5]]).astype(np.float64).tobytes()
+                reply = _outputs(slave, bound[message[1:5]])
             elif op == BIND:
                 bound[message[1:5]] = np.frombuffer(message, np.int64, -1, 5).copy()
                 reply = ok
@@ -142,7 +144,7 @@ def _serve(conn: Connection, slave: Slave) -> None:
 def _step(slave: Slave, bound: dict[bytes, np.ndarray], message: bytes) -> bytes:
     """set_inputs (if asked), do_step, get_outputs (if asked): one STEP request."""
     t, dt = TWO.unpack_from(message, 1)
-    read, write = message[17:21], message[21:25]
+    read, write = message[_READ : _READ + ID.size], message[_READ + ID.size : STEP_HEADER]
     if write != NO_ID:
         _mark(SET[0])
         slave.set_inputs(bound[write], np.frombuffer(message, np.float64, -1, STEP_HEADER))
@@ -151,4 +153,9 @@ def _step(slave: Slave, bound: dict[bytes, np.ndarray], message: bytes) -> bytes
     if read == NO_ID:
         return OK
     _mark(GET[0])
-    return OK + slave.get_outputs(bound[read]).astype(np.float64).tobytes()
+    return _outputs(slave, bound[read])
+
+
+def _outputs(slave: Slave, handles: np.ndarray) -> bytes:
+    """The reply to a read: ``OK`` and the outputs as raw float64 values."""
+    return OK + slave.get_outputs(handles).astype(np.float64).tobytes()

@@ -155,7 +155,7 @@ class IsolatedSlave(Slave):
         self._timeout_ms = None if self.timeout is None else math.ceil(self.timeout * 1000)
         self._warm: set[str] = set()  # the calls made once (the warm-up allowance is spent)
         self._t = 0.0
-        self._bound: dict[int, tuple[np.ndarray, bytes, int]] = {}  # by identity
+        self._bound: dict[int, tuple[np.ndarray, bytes]] = {}  # handle-set numbers by identity
         self._numbers: dict[bytes, bytes] = {}  # handles (int64 bytes) -> number in the child
         # one round trip per master step: the inputs set wait for the step, which also reads
         # the outputs the master read last (it reads the same ones after every step)
@@ -270,9 +270,9 @@ class IsolatedSlave(Slave):
     def start_simulation(self) -> None:
         self._call("start_simulation", START)
 
-    def _prefix(self, handles: np.ndarray, what: str) -> tuple[bytes, int]:
-        """(bound id as bytes, count) of a handle array, bound in the child on first use; the
-        master passes the same arrays every step, so they are cached by identity."""
+    def _prefix(self, handles: np.ndarray, what: str) -> bytes:
+        """The number (packed) of a handle array, bound in the child on first use; the master
+        passes the same arrays every step, so they are cached by identity."""
         hit = self._bound.get(id(handles))
         if hit is None or hit[0] is not handles:
             data = np.ascontiguousarray(handles, dtype=np.int64).tobytes()
@@ -283,12 +283,12 @@ class IsolatedSlave(Slave):
                 self._numbers[data] = number
             if len(self._bound) > 64:  # a caller making new arrays each call: do not grow
                 self._bound.clear()
-            hit = self._bound[id(handles)] = (handles, number, len(handles))
-        return hit[1], hit[2]
+            hit = self._bound[id(handles)] = (handles, number)
+        return hit[1]
 
     def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
         """Sent with the next request (the step, normally); its errors are raised there."""
-        number, _ = self._prefix(handles, "set_inputs")
+        number = self._prefix(handles, "set_inputs")
         self._send_pending()  # set twice before a step: the first goes now
         self._pending = number + np.ascontiguousarray(values, dtype=np.float64).tobytes()
         self._prefetched = None
@@ -303,7 +303,7 @@ class IsolatedSlave(Slave):
         self._prefetched = reply[1:] if self._read_after_step != NO_ID else None
 
     def get_outputs(self, handles: np.ndarray) -> np.ndarray:
-        number, _ = self._prefix(handles, "get_outputs")
+        number = self._prefix(handles, "get_outputs")
         if self._prefetched is not None and number == self._read_after_step:
             data, self._prefetched = self._prefetched, None
             return np.frombuffer(data, dtype=np.float64).copy()

@@ -23,16 +23,26 @@ class Algorithm(Protocol):
     def description(self) -> dict[str, object]: ...
 
 
-class GaussSeidel:
-    """Sequential coupling in a fixed order."""
+class _Coupling:
+    """What both algorithms share: the stepping order, its slaves and the slave being stepped."""
 
-    name = "gauss_seidel"
+    name: str
 
     def __init__(self, system: System, order: list[str]) -> None:
         self.system = system
         self.order = [system.names.index(n) for n in order]
         self._slaves = [system.slaves[system.names[i]] for i in self.order]
         self.current: int | None = None  # the slave being stepped, for error messages
+
+    @property
+    def description(self) -> dict[str, object]:
+        return {"type": self.name, "order": [self.system.names[i] for i in self.order]}
+
+
+class GaussSeidel(_Coupling):
+    """Sequential coupling in a fixed order."""
+
+    name = "gauss_seidel"
 
     def do_step(self, t: float, dt: float) -> None:
         system, values = self.system, self.system.values
@@ -42,36 +52,23 @@ class GaussSeidel:
             slave.do_step(t, dt)
             system.read_outputs(i)
 
-    @property
-    def description(self) -> dict[str, object]:
-        return {"type": self.name, "order": [self.system.names[i] for i in self.order]}
 
-
-class Jacobi:
+class Jacobi(_Coupling):
     """Parallel coupling: all slaves see the outputs of the previous communication point."""
 
     name = "jacobi"
 
-    def __init__(self, system: System, order: list[str]) -> None:
-        self.system = system
-        self.order = [system.names.index(n) for n in order]
-        self.current: int | None = None
-
     def do_step(self, t: float, dt: float) -> None:
-        system = self.system
-        previous = list(system.values)
+        # every input is set before any output is read, so ``values`` still holds t_k's outputs
+        system, values = self.system, self.system.values
         for i in self.order:
             self.current = i
-            system.gather_inputs(i, previous)
-        for i in self.order:
+            system.gather_inputs(i, values)
+        for i, slave in zip(self.order, self._slaves):
             self.current = i
-            system.slaves[system.names[i]].do_step(t, dt)
+            slave.do_step(t, dt)
         for i in self.order:
             system.read_outputs(i)
-
-    @property
-    def description(self) -> dict[str, object]:
-        return {"type": self.name, "order": [self.system.names[i] for i in self.order]}
 
 
 def make_algorithm(kind: str, system: System, order: list[str]) -> Algorithm:

@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import DivergenceError, FmracError
 from ..observers import Observer, RunInfo, RunOutcome
 from .algorithm import Algorithm
-from .system import System
+from .system import System, group_pairs
 
 
 @dataclass(frozen=True)
@@ -75,11 +75,11 @@ class Execution:
 
     def run(self) -> RunOutcome:
         """Run to the stop time (or the first failure); never raises a FmracError."""
-        started, k, t = wallclock.perf_counter(), 0, self.grid.start
+        started, t = wallclock.perf_counter(), self.grid.start
         with signals_handled(self._request_stop):
             try:
                 self._initialize()
-                k, t = self._loop()
+                t = self._loop()
                 status, message = self._status_after_loop(t)
                 self._record_final(t)
             except DivergenceError as exc:  # the point is complete: keep the row that shows it
@@ -93,7 +93,7 @@ class Execution:
                     f"{self._current_name()} raised {type(exc).__name__}: {exc} at t = {t:.9g} s"
                 )
             finally:
-                self._end_slaves()
+                self.system.end_all()
         outcome = RunOutcome(
             status,
             t,
@@ -129,7 +129,8 @@ class Execution:
             obs.started(info)
         self._record(self.grid.start)
 
-    def _loop(self) -> tuple[int, float]:
+    def _loop(self) -> float:
+        """Step to the stop time, or until a stop is requested; return the time reached."""
         grid, step, actions = self.grid, self.algorithm.do_step, self.actions
         every, h, t = grid.output_every, grid.step, grid.start
         for k in range(grid.n_steps):
@@ -142,16 +143,13 @@ class Execution:
             if (k + 1) % every == 0 or k + 1 == grid.n_steps:
                 self._record(t)
             if self._stop_reason is not None:
-                return k + 1, t
-        return grid.n_steps, t
+                break
+        return t
 
     def _status_after_loop(self, t: float) -> tuple[str, str]:
         if self._stop_reason is None:
             return "completed", ""
         return "interrupted", f"interrupted by {self._stop_reason} at t = {t:.9g} s"
-
-    def _end_slaves(self) -> None:
-        self.system.end_all()
 
     # -- per step ---------------------------------------------------------------------------------
     def _apply(self, actions: list[Action]) -> None:
@@ -203,14 +201,7 @@ class Execution:
 
 def _scatter_plan(columns: list[tuple[int, int]]) -> list[tuple[int, np.ndarray, np.ndarray]]:
     """Per slave: (slave, row columns, positions in its value vector) of the recorded columns."""
-    plan: dict[int, tuple[list[int], list[int]]] = {}
-    for j, (i, p) in enumerate(columns):
-        cols, pos = plan.setdefault(i, ([], []))
-        cols.append(j)
-        pos.append(p)
-    return [
-        (i, np.array(c, dtype=np.intp), np.array(p, dtype=np.intp)) for i, (c, p) in plan.items()
-    ]
+    return group_pairs((i, j, p) for j, (i, p) in enumerate(columns))
 
 
 class signals_handled:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Iterable, Sequence
 from contextlib import suppress
 from dataclasses import dataclass, field
@@ -10,6 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..config.model import VariableRef
+from ..config.overrides import did_you_mean as _suggest
 from ..errors import ConfigError
 from ..slaves.base import Slave, Variable
 
@@ -40,6 +40,7 @@ class System:
     def __init__(self, slaves: dict[str, Slave], source: object = None) -> None:
         self.slaves = slaves
         self.names = list(slaves)
+        self._by_index = list(slaves.values())  # slaves[names[i]], for the per-step calls
         self.source = source  # the config file, for error messages
         self.connections: list[tuple[VariableRef, VariableRef]] = []
         self.recorded: list[VariableRef] = []
@@ -52,7 +53,7 @@ class System:
 
     def index(self, component: str, key: str) -> int:
         if component not in self.slaves:
-            hint = _did_you_mean(component, self.names)
+            hint = did_you_mean(component, self.names)
             raise ConfigError(self.source, key, f"unknown component {component!r}{hint}")
         return self.names.index(component)
 
@@ -135,10 +136,8 @@ class System:
         return out
 
     def read_outputs(self, i: int) -> None:
-        slave, port = self.slaves[self.names[i]], self.ports[i]
-        self.values[i] = (
-            slave.get_outputs(port.output_handles) if len(port.output_handles) else _EMPTY
-        )
+        handles = self.ports[i].output_handles
+        self.values[i] = self._by_index[i].get_outputs(handles) if len(handles) else _EMPTY
 
     def read_all_outputs(self) -> None:
         self.values = [_EMPTY] * len(self.names)
@@ -147,11 +146,8 @@ class System:
 
     def gather_inputs(self, i: int, values: list[np.ndarray]) -> None:
         """Set slave i's connected inputs from ``values`` (one vector per slave)."""
-        port = self.ports[i]
-        if not len(port.input_handles):
-            return
-        slave = self.slaves[self.names[i]]
-        for b in port.bindings:
+        slave = self._by_index[i]
+        for b in self.ports[i].bindings:
             slave.set_inputs(b.target_handles, values[b.source][b.source_positions])
 
 
@@ -166,14 +162,21 @@ def end_slaves(slaves: Iterable[Slave]) -> None:
 
 
 def _group_bindings(port: SlavePorts) -> list[InputBinding]:
+    """One binding per source slave: its positions and our input handles, in connection order."""
+    items = ((src, pos, int(h)) for h, (src, pos) in zip(port.input_handles, port.input_sources))
+    return [InputBinding(src, p, h) for src, p, h in group_pairs(items)]
+
+
+def group_pairs(items: Iterable[tuple[int, int, int]]) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    """``(key, a, b)`` triples grouped by key (first-seen order) into ``(key, a's, b's)``."""
     groups: dict[int, tuple[list[int], list[int]]] = {}
-    for handle, (src, pos) in zip(port.input_handles, port.input_sources):
-        positions, handles = groups.setdefault(src, ([], []))
-        positions.append(pos)
-        handles.append(int(handle))
+    for key, a, b in items:
+        first, second = groups.setdefault(key, ([], []))
+        first.append(a)
+        second.append(b)
     return [
-        InputBinding(src, np.array(p, dtype=np.intp), np.array(h, dtype=np.intp))
-        for src, (p, h) in groups.items()
+        (key, np.array(a, dtype=np.intp), np.array(b, dtype=np.intp))
+        for key, (a, b) in groups.items()
     ]
 
 
@@ -194,12 +197,9 @@ def _why_not(slave: Slave, name: str, role: str) -> str:
             f"{name!r} of {slave.name!r} is an array; connect or record its elements "
             f"{elements[0]!r} .. {elements[-1]!r}"
         )
-    return f"{slave.name!r} has no variable {name!r}{_did_you_mean(name, candidates)}"
+    return f"{slave.name!r} has no variable {name!r}{did_you_mean(name, candidates)}"
 
 
-def _did_you_mean(name: str, candidates: Sequence[str]) -> str:
-    close = difflib.get_close_matches(name, list(candidates), n=1)
-    return f"; did you mean {close[0]!r}?" if close else ""
-
-
-did_you_mean = _did_you_mean
+def did_you_mean(name: str, candidates: Sequence[str]) -> str:
+    """``"; did you mean 'x'?"`` for a close match, else nothing."""
+    return _suggest(name, candidates, lead=None)

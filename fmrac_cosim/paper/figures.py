@@ -16,16 +16,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..analysis.plots import save_figure  # noqa: E402
+
 Result = Any  # indexable by column name, "time" included
 _LINKS = (1, 2)
-
-
-def _save(fig: plt.Figure, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+_STYLES = ("-", "--", ":", "-.")  # one per compared run
 
 
 def response(res: Result, title: str, path: Path) -> Path:
@@ -50,7 +45,7 @@ def response(res: Result, title: str, path: Path) -> Path:
     for ax in axes.flat:
         ax.grid(alpha=0.3)
     fig.suptitle(title)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def errors_compared(
@@ -67,8 +62,7 @@ def errors_compared(
     fig, axes = plt.subplots(
         len(signals), 2, sharex=True, figsize=(10, 3.2 * len(signals)), squeeze=False
     )
-    styles = ["-", "--", ":", "-."]
-    for (label, res), style in zip(runs.items(), styles):
+    for (label, res), style in zip(runs.items(), _STYLES):
         t = res["time"]
         mask = (
             np.ones_like(t, dtype=bool) if window is None else (t >= window[0]) & (t <= window[1])
@@ -84,7 +78,7 @@ def errors_compared(
         ax.set_xlabel("time [s]")
     axes[0, 0].legend(fontsize=8)
     fig.suptitle(title)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def step_errors(
@@ -92,8 +86,7 @@ def step_errors(
 ) -> Path:
     """Step-response position errors, whole run on top, the steady-state zoom below (Fig. 5)."""
     fig, axes = plt.subplots(2, 2, figsize=(10, 6.5))
-    styles = ["-", "--", ":", "-."]
-    for (label, res), style in zip(runs.items(), styles):
+    for (label, res), style in zip(runs.items(), _STYLES):
         t = res["time"]
         zoomed = (t >= zoom[0]) & (t <= zoom[1])
         for col, i in enumerate(_LINKS):
@@ -108,4 +101,4 @@ def step_errors(
     for ax in axes.flat:
         ax.grid(alpha=0.3)
     fig.suptitle("Step response position errors (cf. paper Fig. 5)")
-    return _save(fig, path)
+    return save_figure(fig, path)

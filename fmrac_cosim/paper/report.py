@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from ..analysis.metrics import reduce
+
 WINDOWS: dict[str, dict[str, tuple[float, float]]] = {
     "tracking": {"transient 0-5 s": (0.0, 5.0), "steady 5-20 s": (5.0, 20.0)},
     "payload": {
@@ -49,25 +51,13 @@ def window_rows(setting: str, experiment: str, controller: str, res: Any) -> lis
             rms, peak = _rms_max(err)
             rows.append(MetricRow(setting, experiment, controller, window, name, rms, peak))
     for i in (1, 2):
-        tau = np.asarray(res[f"ctrl.tau{i}"])
-        rows.append(
-            MetricRow(
-                setting,
-                experiment,
-                controller,
-                "whole run",
-                f"tau{i}",
-                _rms_max(tau)[0],
-                _rms_max(tau)[1],
-            )
-        )
+        rms, peak = _rms_max(np.asarray(res[f"ctrl.tau{i}"]))
+        rows.append(MetricRow(setting, experiment, controller, "whole run", f"tau{i}", rms, peak))
     return rows
 
 
 def _rms_max(values: np.ndarray) -> tuple[float, float]:
-    if values.size == 0:
-        return float("nan"), float("nan")
-    return float(np.sqrt(np.mean(values**2))), float(np.max(np.abs(values)))
+    return reduce(values, "rms"), reduce(values, "max_abs")
 
 
 def lookup(rows: list[MetricRow], **match: str) -> MetricRow | None:

@@ -13,7 +13,7 @@ import ctypes
 
 import numpy as np
 
-from ..fast import loop
+from ..fast import me
 from ..fast.ffi import FUNCTIONS, fmu_table
 from .me_model import MeModel
 
@@ -25,9 +25,7 @@ class CompiledRk4:
         inst = model.instance
         self.m, self.substeps, self.tol = model, substeps, event_tolerance
         self._f, self._version = fmu_table(inst), inst.fmi_version
-        self._rs = np.array(
-            [np.nan, event_tolerance, substeps, float(model.needs_completed_step), 0, 0, 0, 0]
-        )
+        self._rs = me.new_state(event_tolerance, substeps, model.needs_completed_step)
         self._w = np.zeros((9, model.nx))
         self._zw = np.zeros((3, model.nz))
         # the model's state and indicator buffers become rows 0 of the compiled work arrays,
@@ -35,12 +33,11 @@ class CompiledRk4:
         self._w[0], self._zw[0] = model.x, model.z
         model.x_c, model.x = _alias(self._w[0])
         model.z_c, model.z = _alias(self._zw[0])
-        info = np.zeros(4)
-        self._ev = (info.view(np.int32), info, np.zeros(2, dtype=np.int32))
+        self._ev = me.event_scratch()
 
     @property
     def n_events(self) -> int:
-        return int(self._rs[loop.S_EVENTS])
+        return int(self._rs[me.S_EVENTS])
 
     @property
     def description(self) -> dict[str, object]:
@@ -54,18 +51,18 @@ class CompiledRk4:
     def advance(self, t0: float, t1: float) -> bool:
         m, rs = self.m, self._rs
         # the model may have had an event iteration of its own (discrete inputs)
-        rs[loop.S_TE] = np.nan if m.next_time_event is None else m.next_time_event
+        rs[me.S_TE] = np.nan if m.next_time_event is None else m.next_time_event
         f, v = self._f, self._version
-        code = loop.robot_advance(f, rs, self._w, self._zw, self._ev, t0, t1, v)
-        m.next_time_event = None if np.isnan(rs[loop.S_TE]) else float(rs[loop.S_TE])
+        code = me.robot_advance(f, rs, self._w, self._zw, self._ev, t0, t1, v)
+        m.next_time_event = None if np.isnan(rs[me.S_TE]) else float(rs[me.S_TE])
         m.instance.time = t1
-        if code == loop.FMI_ERROR:
-            m.instance.check(int(rs[loop.S_STATUS]), FUNCTIONS[v][int(rs[loop.S_FN]) - 1])
-        return code == loop.TERMINATE
+        if code == me.FMI_ERROR:
+            m.instance.check(int(rs[me.S_STATUS]), FUNCTIONS[v][int(rs[me.S_FN]) - 1])
+        return code == me.TERMINATE
 
 
 def _alias(row: np.ndarray) -> tuple[ctypes.Array, np.ndarray]:
     """A ctypes double array over ``row``'s memory, and ``row`` itself."""
-    return (ctypes.c_double * max(row.size, 1)).from_buffer(row) if row.size else (
-        ctypes.c_double * 1
-    )(), row
+    if not row.size:  # ctypes has no empty arrays (as fmi.instance.real_buffer)
+        return (ctypes.c_double * 1)(), row
+    return (ctypes.c_double * row.size).from_buffer(row), row

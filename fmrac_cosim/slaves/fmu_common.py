@@ -9,13 +9,14 @@ from typing import Any
 import numpy as np
 
 from ..fmi.archive import FmuArchive, open_fmu
-from ..fmi.instance import FmuInstance, Kind, real_buffer, vr_buffer
+from ..fmi.instance import FmuInstance, Kind, real_buffer, size_args, vr_buffer
 from ..fmi.typed import TypedAccess, exchangeable
 from .base import Slave, Variable
 from .fmu_arrays import array_elements
 
 _REAL_TYPES = ("Real", "Float64", "Float32")
-_FAST_TYPE = {2: "Real", 3: "Float64"}
+_FAST_TYPE = {2: "Real", 3: "Float64"}  # the type of the raw-ctypes fast path
+_Access = tuple[np.ndarray, tuple] | TypedAccess  # (value view, raw get/set arguments)
 
 
 class FmuSlave(Slave):
@@ -43,8 +44,10 @@ class FmuSlave(Slave):
         self._md_vars = variables + array_elements(variables)  # arrays: then their elements
         self._index = {v.name: i for i, v in enumerate(self._md_vars)}
         self._pending: dict[str, Any] = dict(start_values or {})
-        self._buffers: dict[bytes, tuple[Any, Any, np.ndarray, int]] = {}
-        self._hot: dict[int, tuple[np.ndarray, Any]] = {}
+        # per handle set: (value view, raw get/set arguments) for Real/Float64 variables only,
+        # else a TypedAccess; by content, and by identity (the master's arrays) for the hot path
+        self._access: dict[bytes, _Access] = {}
+        self._hot: dict[int, tuple[np.ndarray, _Access]] = {}
         self._initialized = False
         self.start_time = self.stop_time = 0.0
 
@@ -80,7 +83,7 @@ class FmuSlave(Slave):
     def set_parameter(self, name: str, value: object) -> None:
         if name not in self._index:
             raise KeyError(name)
-        if self.instance is None or not self._instantiated():
+        if not self._instantiated():
             self._pending[name] = value
             return
         self._set_value(self._md_vars[self._index[name]], value)
@@ -95,46 +98,45 @@ class FmuSlave(Slave):
         self._pending.clear()
 
     def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
-        hot = self._hot_call(handles)
-        if hot is None:  # not all Float64: the typed path
-            self._buffer_for(handles)[1].set(values)
+        access = self._hot_call(handles)
+        if isinstance(access, TypedAccess):  # not all Real/Float64: the typed path
+            access.set(values)
             return
-        hot[0][:] = values
-        self.instance.check(self._set_real(*hot[1]), self._set_real_name)
+        access[0][:] = values
+        self.instance.check(self._set_real(*access[1]), self._set_real_name)
 
     def get_outputs(self, handles: np.ndarray) -> np.ndarray:
-        hot = self._hot_call(handles)
-        if hot is None:
-            return self._buffer_for(handles)[1].get()
-        self.instance.check(self._get_real(*hot[1]), self._get_real_name)
-        return hot[0].copy()
+        access = self._hot_call(handles)
+        if isinstance(access, TypedAccess):
+            return access.get()
+        self.instance.check(self._get_real(*access[1]), self._get_real_name)
+        return access[0].copy()
 
-    def _hot_call(self, handles: np.ndarray) -> tuple[np.ndarray, tuple] | None:
-        """(value view, get/set argument tuple) for Float64 handles, cached by identity: the
-        master passes the same handle arrays every step."""
+    def _hot_call(self, handles: np.ndarray) -> _Access:
+        """The access for ``handles``, cached by identity: the master passes the same handle
+        arrays every step."""
         hit = self._hot.get(id(handles))
         if hit is not None and hit[0] is handles:
             return hit[1]
-        vrs, buf, view, n = self._buffer_for(handles)
-        hot = None if vrs is None else (view, (self._component, vrs, n, buf, *self._tail(n)))
-        self._hot[id(handles)] = (handles, hot)
-        return hot
+        access = self._access_for(handles)
+        self._hot[id(handles)] = (handles, access)
+        return access
 
-    def _buffer_for(self, handles: np.ndarray) -> tuple[Any, Any, np.ndarray, int]:
+    def _access_for(self, handles: np.ndarray) -> _Access:
         key = handles.tobytes()
-        cached = self._buffers.get(key)
+        cached = self._access.get(key)
         if cached is None:
             variables = [self._md_vars[int(h)] for h in handles]
-            vrs = [v.valueReference for v in variables]
-            types = [v.type for v in variables]
-            if any(t != _FAST_TYPE[self.archive.fmi_version] for t in types) or any(
-                hasattr(v, "element") for v in variables
-            ):
-                cached = (None, self._typed(variables), None, len(vrs))
+            version = self.archive.fmi_version
+            fast = _FAST_TYPE[version]
+            if any(v.type != fast or hasattr(v, "element") for v in variables):
+                cached = self._typed(variables)
             else:
-                buf, view = real_buffer(len(vrs))
-                cached = (vr_buffer(vrs), buf, view, len(vrs))
-            self._buffers[key] = cached
+                n = len(variables)
+                buf, view = real_buffer(n)
+                vrs = vr_buffer([v.valueReference for v in variables])
+                cached = (view, (self._component, vrs, n, buf, *size_args(version, n)))
+            self._access[key] = cached
         return cached
 
     def _typed(self, variables: list[Any]) -> TypedAccess:
@@ -160,11 +162,10 @@ class FmuSlave(Slave):
         assert self.instance is not None
         v = self.instance.fmi_version
         self._component = self.instance.component
-        self._get_real_name = "fmi2GetReal" if v == 2 else "fmi3GetFloat64"
-        self._set_real_name = "fmi2SetReal" if v == 2 else "fmi3SetFloat64"
+        self._get_real_name = f"fmi{v}Get{_FAST_TYPE[v]}"
+        self._set_real_name = f"fmi{v}Set{_FAST_TYPE[v]}"
         self._get_real = self.instance.raw(self._get_real_name)
         self._set_real = self.instance.raw(self._set_real_name)
-        self._tail = (lambda n: ()) if v == 2 else (lambda n: (n,))
 
     # -- cleanup --------------------------------------------------------------------------------
     def end_simulation(self) -> None:

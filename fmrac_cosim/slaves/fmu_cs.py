@@ -18,7 +18,6 @@ class CoSimulationSlave(FmuSlave):
 
     def do_step(self, t: float, dt: float) -> None:
         assert self.instance is not None
-        self.instance.time = t
         self.instance.do_step(t, dt)
 
     @property

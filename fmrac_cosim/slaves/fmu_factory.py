@@ -70,27 +70,22 @@ def create_fmu_slave(component: ComponentConfig, source: Path | None) -> Slave:
 
 
 def _check_map(slave: Slave, component: ComponentConfig, source: Path | None) -> None:
-    from ..master.system import did_you_mean
-
     names = [v.name for v in slave.variables]
     for ours, m in component.map.items():
         if m.name not in names:
-            raise ConfigError(
-                source,
-                f"components.{component.name}.map.{ours}",
-                f"the FMU has no variable {m.name!r}{did_you_mean(m.name, names)}",
-            )
+            raise _no_variable(source, f"components.{component.name}.map.{ours}", m.name, names)
 
 
 def _apply_start_values(slave: Slave, component: ComponentConfig, source: Path | None) -> None:
-    from ..master.system import did_you_mean
-
     names = [v.name for v in slave.variables]
     for name, value in component.start_values.items():
         if name not in names:
-            raise ConfigError(
-                source,
-                f"components.{component.name}.start_values.{name}",
-                f"the FMU has no variable {name!r}{did_you_mean(name, names)}",
-            )
+            key = f"components.{component.name}.start_values.{name}"
+            raise _no_variable(source, key, name, names)
         slave.set_parameter(name, value)
+
+
+def _no_variable(source: Path | None, key: str, name: str, names: list[str]) -> ConfigError:
+    from ..master.system import did_you_mean
+
+    return ConfigError(source, key, f"the FMU has no variable {name!r}{did_you_mean(name, names)}")

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..config.model import SolverConfig
 from ..errors import SimulationError
+from ..fmi.typed import TypedAccess
 from .fmu_common import FmuSlave
 from .integrators import Integrator, make_integrator
 from .me_model import MeModel
@@ -71,7 +72,7 @@ class ModelExchangeSlave(FmuSlave):
 
     def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
         """Real inputs directly; a changed discrete (Integer/Boolean) input in event mode."""
-        if self.model is None or self._hot_call(handles) is not None:
+        if self.model is None or not isinstance(self._hot_call(handles), TypedAccess):
             super().set_inputs(handles, values)
             return
         key = handles.tobytes()

@@ -33,15 +33,6 @@ class MeModel:
         v = inst.fmi_version
         p = f"fmi{v}"
         self._c = inst.component
-        self._set_time = inst.raw(f"{p}SetTime")
-        self._set_x = inst.raw(f"{p}SetContinuousStates")
-        self._get_x = inst.raw(f"{p}GetContinuousStates")
-        self._get_dx = inst.raw(
-            "fmi2GetDerivatives" if v == 2 else "fmi3GetContinuousStateDerivatives"
-        )
-        self._get_z = inst.raw(f"{p}GetEventIndicators")
-        self._get_nominal = inst.raw(f"{p}GetNominalsOfContinuousStates")
-        self._completed = inst.raw(f"{p}CompletedIntegratorStep")
         self.function_names = {  # what a failed call is called in messages
             "t": f"{p}SetTime",
             "x": f"{p}SetContinuousStates",
@@ -51,6 +42,14 @@ class MeModel:
             "completed": f"{p}CompletedIntegratorStep",
             "nominals": f"{p}GetNominalsOfContinuousStates",
         }
+        names = self.function_names
+        self._set_time = inst.raw(names["t"])
+        self._set_x = inst.raw(names["x"])
+        self._get_x = inst.raw(names["get_x"])
+        self._get_dx = inst.raw(names["dx"])
+        self._get_z = inst.raw(names["z"])
+        self._get_nominal = inst.raw(names["nominals"])
+        self._completed = inst.raw(names["completed"])
         self._enter_event = ctypes.c_int() if v == 2 else ctypes.c_bool()
         self._terminate = ctypes.c_int() if v == 2 else ctypes.c_bool()
 
@@ -90,22 +89,17 @@ class MeModel:
             self.instance.time = t
             self.instance.check(status, self.function_names[failed])
 
-    def set_time(self, t: float) -> None:
-        self.instance.time = t
-        self.instance.check(self._set_time(self._c, t), self.function_names["t"])
-
     def read_states(self) -> None:
         if self.nx:
             self.instance.check(
                 self._get_x(self._c, self.x_c, self.nx), self.function_names["get_x"]
             )
 
-    def indicators(self, z_c: ctypes.Array | None = None) -> np.ndarray:
-        """The event indicators at the current point (into ``z_c`` or the model's buffer)."""
-        target = self.z_c if z_c is None else z_c
+    def indicators(self) -> np.ndarray:
+        """The event indicators at the current point, into ``z``."""
         if self.nz:
-            self.instance.check(self._get_z(self._c, target, self.nz), self.function_names["z"])
-        return self.z if z_c is None else np.ctypeslib.as_array(target)[: self.nz]
+            self.instance.check(self._get_z(self._c, self.z_c, self.nz), self.function_names["z"])
+        return self.z
 
     def completed_step(self) -> tuple[bool, bool]:
         """completedIntegratorStep: (enter event mode, terminate)."""

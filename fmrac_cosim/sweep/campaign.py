@@ -85,13 +85,14 @@ def prepare(
     campaign = Campaign(base.name, source, outdir, spec, points, [])
     metrics_digest = _digest(repr(spec.metrics))
     fmu_digests: dict[Path, str] = {}
+    run_doc = run_document(document)
     for point, config in zip(points, configs):
         overrides = (*sets, *point.overrides)
-        content = [run_document(document), str(source), overrides, _fmus(config, fmu_digests)]
+        content = [run_doc, str(source), overrides, _fmus(config, fmu_digests)]
         task = RunTask(
             point.run_id,
             dict(point.parameters),
-            run_document(document),
+            run_doc,
             str(source),
             overrides,
             str(campaign.run_dir(point.run_id)),

@@ -20,6 +20,7 @@ import numpy as np  # noqa: E402
 from matplotlib.colors import ListedColormap, LogNorm  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
+from ..analysis.plots import save_figure  # noqa: E402
 from .spec import SweepSpec  # noqa: E402
 from .summary import Summary, read_summary  # noqa: E402
 
@@ -69,7 +70,7 @@ def plot_metric(
     ax.grid(alpha=0.3)
     if ax.get_legend_handles_labels()[1]:
         ax.legend(fontsize=8)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_heatmap(
@@ -95,7 +96,7 @@ def plot_heatmap(
     else:
         _status_legend(ax)
     ax.set_title("outcome" if metric == "status" else metric, fontsize=10)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _grid(
@@ -129,14 +130,7 @@ def _draw_cells(ax: Any, values: np.ndarray, metric: str, log_color: bool | None
         cmap = ListedColormap(list(_STATUS_COLOURS.values()))
         ax.imshow(masked, origin="lower", cmap=cmap, vmin=-0.5, vmax=2.5, aspect="auto")
         return None
-    finite = values[np.isfinite(values)]
-    positive = finite.size and finite.min() > 0
-    use_log = (
-        log_color
-        if log_color is not None
-        else bool(positive and finite.max() / finite.min() >= 100)
-    )
-    norm = LogNorm() if use_log and positive else None
+    norm = LogNorm() if _use_log(values.ravel().tolist(), log_color, 100.0) else None
     cmap = plt.get_cmap("viridis").with_extremes(bad="#eeeeee")
     return ax.imshow(masked, origin="lower", cmap=cmap, norm=norm, aspect="auto")
 
@@ -210,18 +204,15 @@ def _text(value: Any) -> str:
 
 
 def _scale(setter: Any, values: Sequence[float], log: bool | None, ratio: float) -> None:
+    if _use_log(values, log, ratio):
+        setter("log")
+
+
+def _use_log(values: Sequence[float], log: bool | None, ratio: float) -> bool:
+    """A log scale: if asked (``log``), else if the finite values span ``ratio``; only if they
+    are all positive."""
     finite = [v for v in values if math.isfinite(v)]
     positive = bool(finite) and min(finite) > 0
     if log is None:
         log = positive and max(finite) / min(finite) >= ratio
-    if log and positive:
-        setter("log")
-
-
-def _save(fig: Any, path: Path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return bool(log and positive)

@@ -44,7 +44,7 @@ class RunPoint:
         return [f"{key}={format_value(value)}" for key, value in self.parameters.items()]
 
     def describe(self) -> str:
-        return ", ".join(f"{key}={format_value(v)}" for key, v in self.parameters.items())
+        return ", ".join(self.overrides)
 
 
 def expand(spec: SweepSpec) -> list[RunPoint]:

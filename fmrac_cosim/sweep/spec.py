@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from ..analysis.metrics import MetricSpec, parse_metrics, parse_window
-from ..config.overrides import config_error, did_you_mean
+from ..config.overrides import config_error, did_you_mean, show
 
 MODES = ("grid", "list", "random")
 DISTRIBUTIONS = ("uniform", "loguniform", "normal", "choice")
@@ -106,13 +106,13 @@ def parse_sweep(raw: Any, file: object = None, key: str = "sweep") -> SweepSpec:
     """The SweepSpec of a ``sweep:`` mapping; a ConfigError names the file, key and rule."""
     if not isinstance(raw, dict):
         problem = "expected a mapping with parameters (and metrics, mode, ...)"
-        raise config_error(file, key, f"{problem}, got {_show(raw)}")
+        raise config_error(file, key, f"{problem}, got {show(raw)}")
     for extra in (k for k in raw if k not in _KEYS):
         raise config_error(file, f"{key}.{extra}", "unknown key" + did_you_mean(extra, _KEYS))
     mode = raw.get("mode", "grid")
     if mode not in MODES:
         close = did_you_mean(str(mode), MODES)
-        problem = f"expected one of {', '.join(MODES)}, got {_show(mode)}"
+        problem = f"expected one of {', '.join(MODES)}, got {show(mode)}"
         raise config_error(file, f"{key}.mode", problem + (close if "did" in close else ""))
     samples, seed = _random_settings(raw, mode, file, key)
     windows = _windows(raw.get("windows", {}), file, f"{key}.windows")
@@ -138,7 +138,7 @@ def _random_settings(raw: dict[str, Any], mode: str, file: object, key: str) -> 
     for name, low, why in checks:
         value = raw.get(name)
         if not isinstance(value, int) or isinstance(value, bool) or value < low:
-            problem = "required key missing" if value is None else f"got {_show(value)}"
+            problem = "required key missing" if value is None else f"got {show(value)}"
             raise config_error(
                 file, f"{key}.{name}", f"{problem}; expected an integer >= {low} ({why})"
             )
@@ -147,12 +147,12 @@ def _random_settings(raw: dict[str, Any], mode: str, file: object, key: str) -> 
 
 def _windows(raw: Any, file: object, key: str) -> dict[str, tuple[float, float]]:
     if not isinstance(raw, dict):
-        raise config_error(file, key, f"expected a mapping of name: [t0, t1], got {_show(raw)}")
+        raise config_error(file, key, f"expected a mapping of name: [t0, t1], got {show(raw)}")
     windows: dict[str, tuple[float, float]] = {}
     for name, value in raw.items():
         where = f"{key}.{name}"
         if value is None or isinstance(value, str):
-            problem = f"expected a window [t0, t1] with t0 < t1, got {_show(value)}"
+            problem = f"expected a window [t0, t1] with t0 < t1, got {show(value)}"
             raise config_error(file, where, problem)
         window = parse_window(value, {}, file, where)
         assert window is not None
@@ -162,7 +162,7 @@ def _windows(raw: Any, file: object, key: str) -> dict[str, tuple[float, float]]
 
 def _parameters(raw: Any, mode: str, file: object, key: str) -> tuple[Parameter, ...]:
     if not isinstance(raw, dict) or not raw:
-        problem = "required key missing" if raw is None else f"got {_show(raw)}"
+        problem = "required key missing" if raw is None else f"got {show(raw)}"
         expected = "a non-empty mapping of 'component.variable' or top-level key: values"
         raise config_error(file, key, f"{problem}; expected {expected}")
     parameters = []
@@ -196,7 +196,7 @@ def _values(raw: Any, file: object, key: str) -> tuple[Any, ...]:
         ((space, args),) = raw.items()
         return _space(space, args, file, f"{key}.{space}")
     expected = "a non-empty list of values, {linspace: [start, stop, num]} or {logspace: ...}"
-    raise config_error(file, key, f"expected {expected}, got {_show(raw)}")
+    raise config_error(file, key, f"expected {expected}, got {show(raw)}")
 
 
 def _space(space: str, args: Any, file: object, key: str) -> tuple[float, ...]:
@@ -207,7 +207,7 @@ def _space(space: str, args: Any, file: object, key: str) -> tuple[float, ...]:
     if not ok:
         sign = "> 0 " if space == "logspace" else ""
         expected = f"[start, stop, num] with finite start and stop {sign}and an integer num >= 1"
-        raise config_error(file, key, f"expected {expected}, got {_show(args)}")
+        raise config_error(file, key, f"expected {expected}, got {show(args)}")
     make = np.linspace if space == "linspace" else np.geomspace
     return tuple(float(f"{x:.12g}") for x in make(args[0], args[1], args[2]))
 
@@ -216,12 +216,12 @@ def _distribution(raw: Any, file: object, key: str) -> Distribution:
     if not (isinstance(raw, dict) and len(raw) == 1 and next(iter(raw)) in DISTRIBUTIONS):
         expected = "one of {uniform: [low, high]}, {loguniform: [low, high]}, "
         expected += "{normal: [mean, std]}, {choice: [values]}"
-        raise config_error(file, key, f"expected {expected}, got {_show(raw)}")
+        raise config_error(file, key, f"expected {expected}, got {show(raw)}")
     ((kind, args),) = raw.items()
     key = f"{key}.{kind}"
     if kind == "choice":
         if not isinstance(args, list) or not args:
-            raise config_error(file, key, f"expected a non-empty list of values, got {_show(args)}")
+            raise config_error(file, key, f"expected a non-empty list of values, got {show(args)}")
         return Distribution(kind, tuple(args))
     pair = isinstance(args, list) and len(args) == 2 and all(_finite(a) for a in args)
     rules = {
@@ -231,14 +231,9 @@ def _distribution(raw: Any, file: object, key: str) -> Distribution:
     }
     expected, rule = rules[kind]
     if not pair or not rule(*args):
-        raise config_error(file, key, f"expected {expected}, got {_show(args)}")
+        raise config_error(file, key, f"expected {expected}, got {show(args)}")
     return Distribution(kind, (float(args[0]), float(args[1])))
 
 
 def _finite(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
-def _show(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."

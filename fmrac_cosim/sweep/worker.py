@@ -114,12 +114,12 @@ def recompute_metrics(
     run_dir: Path, record: RunRecord, specs: tuple[MetricSpec, ...], digest: str
 ) -> RunRecord:
     """``record`` with its metrics computed again from the run's CSV (the spec changed)."""
-    from fmpy.util import read_csv
+    from ..analysis.compare import load_trace
 
     metrics, problem = dict.fromkeys((m.name for m in specs), math.nan), ""
     if record.csv:  # else the run failed before it wrote any data
         try:
-            data = read_csv(str(run_dir / record.csv))
+            data = load_trace(run_dir / record.csv)
         except (OSError, ValueError) as exc:
             problem = f"metrics: cannot read {record.csv} ({exc})"
         else:
