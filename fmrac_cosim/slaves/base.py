@@ -17,6 +17,16 @@ result row at ``t_{k+1}`` shows the torque that acted just before ``t_{k+1}``.
 ``set_parameter`` may be called before ``setup`` (configured values) and between steps
 (scenario events on tunable parameters or inputs). Variables are addressed by name once, at
 build time, through ``input_handle``/``output_handle``; the hot loop uses the integer handles.
+
+**Compiled form.** After ``start_simulation`` a slave may offer its step as compiled code
+(:meth:`Slave.compiled_form`): a C-callable kernel (:data:`KERNEL_SIGNATURE`)
+``status = kernel(t, dt, u, y, s, p)`` and the slave's *own* arrays it works on, so that the
+compiled loop and ``do_step`` run the same code on the same memory and nothing has to be
+copied back before a scenario event or at the end. Per step the loop writes the connected
+inputs into ``u``, calls the kernel (which must leave the outputs at ``t + dt`` in ``y``)
+and reads ``y``. A nonzero status stops the loop; the slave turns it into the exception
+``do_step`` would have raised (:meth:`Slave.compiled_failure`). Between chunks of compiled
+steps the loop tells the slave where it is (:meth:`Slave.compiled_advanced`).
 """
 
 from __future__ import annotations
@@ -27,9 +37,55 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+from numba import types
+
+_F64 = types.float64
+_F64P = types.CPointer(types.float64)
+
+TERMINATE = 1
+
+
+def kernel_signature(state: types.Type = _F64, parameters: types.Type = _F64) -> types.Signature:
+    """``int32 kernel(double t, double dt, double *u, double *y, S *s, P *p)``.
+
+    Every compiled step has this C signature: ``u``, ``y`` the float64 inputs and outputs,
+    ``s``, ``p`` the slave's state and parameter memory, typed as the kernel reads them (a
+    numba record type for a structured parameter array, say); all pointers, so one call
+    convention. Status 0: done; :data:`TERMINATE`: the slave asked to stop at ``t + dt``;
+    any other: failed (see :meth:`Slave.compiled_failure`).
+    """
+    return types.int32(_F64, _F64, _F64P, _F64P, types.CPointer(state), types.CPointer(parameters))
+
+
+#: the signature with float64 state and parameters (kernel slaves)
+KERNEL_SIGNATURE = kernel_signature()
 
 Causality = Literal["input", "output", "parameter", "local", "independent"]
 VariableType = Literal["Real", "Integer", "Boolean", "String"]
+
+
+@dataclass(frozen=True)
+class CompiledForm:
+    """A slave's step as compiled code over the slave's own arrays (see the module docstring).
+
+    ``u_index[j]``/``y_index[j]`` is the position in ``u``/``y`` of the ``j``-th input/output
+    handle the loop asked for. ``in_scale``/``in_offset`` (``u = (v - offset) / scale``) and
+    ``out_scale``/``out_offset`` (``v = y * scale + offset``), per handle, describe a linear
+    map of the slave's names onto ours (None: identity). ``s`` and ``p`` are any contiguous
+    arrays (a structured record for parameters, say); only their addresses reach the kernel.
+    """
+
+    kernel: int  # address of a function with a kernel_signature()
+    u: np.ndarray
+    y: np.ndarray
+    s: np.ndarray
+    p: np.ndarray
+    u_index: np.ndarray
+    y_index: np.ndarray
+    in_scale: np.ndarray | None = None
+    in_offset: np.ndarray | None = None
+    out_scale: np.ndarray | None = None
+    out_offset: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -95,3 +151,24 @@ class Slave(ABC):
     def description(self) -> dict[str, object]:
         """What the metadata sidecar records about this slave (kind, file, solver...)."""
         return {"kind": type(self).__name__}
+
+    # -- compiled form (optional) -------------------------------------------------------------
+    def compiled_form(self, inputs: np.ndarray, outputs: np.ndarray) -> CompiledForm | str:
+        """The step as a kernel on this slave's arrays, for the input and output handles the
+        loop will use; or a one-line reason why there is none. Called after
+        ``start_simulation``; the arrays must stay valid (never reallocated) until
+        ``end_simulation``."""
+        return f"{type(self).__name__} offers no compiled form"
+
+    def compiled_failure(self, status: int, t: float, dt: float) -> None:
+        """Raise what ``do_step(t, dt)`` would have raised for the kernel's ``status``."""
+        from ..errors import SimulationError
+
+        what = "asked to stop" if status == TERMINATE else f"returned status {status}"
+        raise SimulationError(
+            f"component {self.name!r} {what} at t = {t + dt if status == TERMINATE else t:.9g} s",
+            time=t,
+        )
+
+    def compiled_advanced(self, t: float) -> None:
+        """The compiled loop has advanced this slave to ``t`` (update any bookkeeping)."""
