@@ -170,5 +170,5 @@ class Slave(ABC):
             time=t,
         )
 
-    def compiled_advanced(self, t: float) -> None:
+    def compiled_advanced(self, t: float) -> None:  # noqa: B027 - optional hook
         """The compiled loop has advanced this slave to ``t`` (update any bookkeeping)."""
