@@ -9,7 +9,7 @@ from pathlib import Path
 from .config.model import ComponentConfig, RunConfig, VariableRef
 from .errors import ConfigError, FmracError
 from .master.algorithm import make_algorithm
-from .master.execution import Action, Execution, TimeGrid
+from .master.execution import PATHS, Action, Execution, TimeGrid
 from .master.system import System, did_you_mean, end_slaves
 from .observers import (
     CsvWriter,
@@ -138,10 +138,8 @@ class RunReport:
     result: RunResult
     csv: Path | None
     metadata: Path | None
-    path: str = "generic"  # which execution path produced it: "generic" or "fast"
-
-
-PATHS = ("auto", "generic", "fast")
+    path: str = "generic"  # how the system was advanced: "generic" or "fast" (compiled)
+    fast_path_reason: str = ""  # why an ``auto`` run was not compiled
 
 
 def run_config(
@@ -154,50 +152,15 @@ def run_config(
 ) -> RunReport:
     """Run ``config``; write ``<outdir>/<name>.csv`` and ``.meta.yaml`` if ``outdir`` is given.
 
-    ``path``: ``"auto"`` takes the compiled fast path when it supports the config (see
-    :mod:`fmrac_cosim.fast`) and the generic master otherwise; ``"generic"`` or ``"fast"``
-    force one (``"fast"`` raises ``FastPathUnsupported`` with the reason). Both give the same
-    results; the report and the metadata say which ran. Config and FMU errors found before
-    the run raise; failures during the run are reported in the outcome (status and message)
-    with the data up to that point kept.
+    ``path``: ``"auto"`` advances the system in the compiled loop when every slave offers a
+    compiled form, else step by step in Python; ``"generic"`` or ``"fast"`` force one
+    (``"fast"`` raises ``FastPathUnsupported`` with the reason, before any file is written).
+    Both give the same results; the report and the metadata say which ran. Config and FMU
+    errors found before the run raise; failures during the run are reported in the outcome
+    (status and message) with the data up to that point kept.
     """
     if path not in PATHS:
         raise ValueError(f"path: expected one of {', '.join(PATHS)}, got {path!r}")
-    if path != "generic":
-        report = _try_fast(config, outdir, progress, extra_observers, required=path == "fast")
-        if report is not None:
-            return report
-    return _run_generic(config, outdir, progress, extra_observers)
-
-
-def _try_fast(
-    config: RunConfig,
-    outdir: Path | None,
-    progress: bool | None,
-    extra_observers: Sequence[Observer],
-    required: bool,
-) -> RunReport | None:
-    """The fast path's report, or None when it does not support ``config`` (and not required)."""
-    try:
-        from .fast import FastPathUnsupported, run_fast
-    except ImportError:  # numba missing: only the generic path
-        if required:
-            raise
-        return None
-    try:
-        return run_fast(config, outdir, progress=progress, extra_observers=extra_observers)
-    except FastPathUnsupported:
-        if required:
-            raise
-        return None
-
-
-def _run_generic(
-    config: RunConfig,
-    outdir: Path | None,
-    progress: bool | None,
-    extra_observers: Sequence[Observer],
-) -> RunReport:
     system = build_system(config)
     try:
         actions = scenario_actions(config, system)
@@ -212,15 +175,16 @@ def _run_generic(
     if outdir is not None:
         csv, meta = Path(outdir) / f"{config.name}.csv", Path(outdir) / f"{config.name}.meta.yaml"
         observers += [CsvWriter(csv), MetadataWriter(meta)]
-    info = run_info(config, system, {"path": "generic", **algorithm.description})
     grid = TimeGrid(
         config.start_time, config.stop_time, config.step_size, config.n_steps, config.output_every
     )
+    info = run_info(config, system, algorithm.description)
     execution = Execution(
-        system, algorithm, grid, observers, actions, config.divergence_bound, info
+        system, algorithm, grid, observers, actions, config.divergence_bound, info, path=path
     )
     outcome = execution.run()
-    return RunReport(outcome, recorder.result(), csv, meta)
+    kind = execution.stepping.path
+    return RunReport(outcome, recorder.result(), csv, meta, kind, execution.fast_path_reason)
 
 
 __all__ = ["RunReport", "build_system", "create_slave", "run_config"]

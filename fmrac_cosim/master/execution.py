@@ -1,9 +1,15 @@
-"""The execution: owns time and the lifecycle; steps the algorithm and informs observers.
+"""The execution: owns time and the lifecycle; advances the system and informs observers.
 
 Time is an integer step count, ``t_k = start + k h``, so a 100 s run ends at exactly 100.0.
 Scenario events are applied before the step that starts at (or first after) their time.
 A run always ends with every slave's ``end_simulation`` and every observer's ``finished``,
 whether it completed, failed, diverged or was interrupted (SIGINT/SIGTERM).
+
+Between scenario events the system is advanced one of two ways, chosen once the slaves are
+initialised (``path``): :class:`PerStep` calls the algorithm once per step in Python (any
+slave), :class:`~.compiled.CompiledStepping` runs chunks of steps in one compiled loop over
+the slaves' kernels (every slave must offer a compiled form). ``auto`` takes the compiled
+way when it can and records why not when it cannot; both give the same numbers.
 """
 
 from __future__ import annotations
@@ -13,37 +19,46 @@ import signal
 import threading
 import time as wallclock
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import replace
+from typing import Any, Protocol
 
 import numpy as np
 
 from ..errors import DivergenceError, FmracError
-from ..observers import Observer, RunInfo, RunOutcome
+from ..observers import NO_SINK, Observer, RunInfo, RunOutcome, record_rows
 from .algorithm import Algorithm
+from .compiled import FastPathUnsupported, compiled_stepping
+from .schedule import Action, TimeGrid
 from .system import System, group_pairs
 
-
-@dataclass(frozen=True)
-class TimeGrid:
-    start: float
-    stop: float
-    step: float
-    n_steps: int
-    output_every: int
-
-    def time_at(self, k: int) -> float:
-        return self.stop if k == self.n_steps else self.start + k * self.step
+PATHS = ("auto", "generic", "fast")
 
 
-@dataclass(frozen=True)
-class Action:
-    """At step ``k``, set ``variable`` of ``component`` to ``value``."""
+class Stepping(Protocol):
+    """A way to advance the system: steps ``k .. k_end - 1`` of ``run`` (or fewer, if a stop
+    is requested); returns the steps reached."""
 
-    k: int
-    component: str
-    variable: str
-    value: Any
+    path: str
+
+    def advance(self, run: Execution, k: int, k_end: int) -> int: ...
+
+
+class PerStep:
+    """The algorithm's ``do_step`` once per step, in Python (``path: generic``)."""
+
+    path = "generic"
+
+    def __init__(self, algorithm: Algorithm) -> None:
+        self.algorithm = algorithm
+
+    def advance(self, run: Execution, k: int, k_end: int) -> int:
+        start, h, step = run.grid.start, run.grid.step, self.algorithm.do_step
+        for j in range(k, k_end):
+            step(start + j * h, h)
+            run.step_done(j + 1)
+            if run.stop_requested:
+                return j + 1
+        return k_end
 
 
 class Execution:
@@ -60,28 +75,39 @@ class Execution:
         actions: Sequence[Action] = (),
         divergence_bound: float = math.inf,
         info: RunInfo | None = None,
+        path: str = "generic",
     ) -> None:
-        self.system, self.algorithm, self.grid = system, algorithm, grid
+        if path not in PATHS:
+            raise ValueError(f"path: expected one of {', '.join(PATHS)}, got {path!r}")
+        self.system, self.algorithm, self.grid, self.path = system, algorithm, grid, path
         self.observers = list(observers)
         self.actions: dict[int, list[Action]] = {}
         for a in actions:
             self.actions.setdefault(a.k, []).append(a)
         self.bound = divergence_bound
         self.info = info
+        self.stepping: Stepping = PerStep(algorithm)
+        self.fast_path_reason = ""  # why an ``auto`` run is not compiled
+        self._csv = next((o for o in self.observers if hasattr(o, "chunk_sink")), None)
         self._stop_reason: str | None = None
         self._columns = system.column_positions()
         self._row = np.zeros(len(self._columns))
         self._scatter = _scatter_plan(self._columns)
 
     def run(self) -> RunOutcome:
-        """Run to the stop time (or the first failure); never raises a FmracError."""
+        """Run to the stop time (or the first failure); never raises a FmracError, except
+        FastPathUnsupported for ``path="fast"`` (before any observer has started)."""
         started, t = wallclock.perf_counter(), self.grid.start
+        self._last_time, self._steps_done = self.grid.start, 0
         with signals_handled(self._request_stop):
             try:
                 self._initialize()
                 t = self._loop()
                 status, message = self._status_after_loop(t)
                 self._record_final(t)
+            except FastPathUnsupported:
+                self.system.end_all()
+                raise
             except DivergenceError as exc:  # the point is complete: keep the row that shows it
                 status, message, t = "diverged", str(exc), self._last_time
                 self._record_final(t)
@@ -94,28 +120,40 @@ class Execution:
                 )
             finally:
                 self.system.end_all()
-        outcome = RunOutcome(
-            status,
-            t,
-            message,
-            wallclock.perf_counter() - started,
-            self._steps_done,
-            self._recorded_time,
-        )
+        wall = wallclock.perf_counter() - started
+        outcome = RunOutcome(status, t, message, wall, self._steps_done, self._recorded_time)
         for obs in self.observers:
             obs.finished(outcome)
         return outcome
 
     # -- phases -----------------------------------------------------------------------------------
     def _initialize(self) -> None:
-        self._last_time, self._steps_done = self.grid.start, 0
         self._recorded_time: float | None = None
         for slave in self.system.slaves.values():
             slave.setup(self.grid.start, self.grid.stop)
         for slave in self.system.slaves.values():
             slave.start_simulation()
         self.system.read_all_outputs()
+        self.stepping = self._choose_stepping()
         self._check(self.grid.start)
+        for obs in self.observers:
+            obs.started(self._run_info())
+        self._record(self.grid.start)
+
+    def _choose_stepping(self) -> Stepping:
+        """Compiled for ``fast`` (or FastPathUnsupported) and, when possible, for ``auto``."""
+        if self.path == "generic":
+            return PerStep(self.algorithm)
+        jacobi = self.algorithm.name == "jacobi"
+        try:
+            return compiled_stepping(self.system, self.algorithm.order, jacobi)
+        except FastPathUnsupported as exc:
+            if self.path == "fast":
+                raise
+            self.fast_path_reason = str(exc)
+            return PerStep(self.algorithm)
+
+    def _run_info(self) -> RunInfo:
         info = self.info or RunInfo(
             "run",
             self.system.column_names(),
@@ -125,26 +163,50 @@ class Execution:
             self.grid.step * self.grid.output_every,
             self.grid.n_steps,
         )
-        for obs in self.observers:
-            obs.started(info)
-        self._record(self.grid.start)
+        coupling = {"path": self.stepping.path, **info.coupling}
+        if self.fast_path_reason:
+            coupling["fast_path_unavailable"] = self.fast_path_reason
+        return replace(info, coupling=coupling)
 
     def _loop(self) -> float:
-        """Step to the stop time, or until a stop is requested; return the time reached."""
-        grid, step, actions = self.grid, self.algorithm.do_step, self.actions
-        every, h, t = grid.output_every, grid.step, grid.start
-        for k in range(grid.n_steps):
-            if actions and k in actions:
-                self._apply(actions[k])
-            step(t, h)
-            t = grid.time_at(k + 1)
-            self._last_time, self._steps_done = t, k + 1
-            self._check(t)
-            if (k + 1) % every == 0 or k + 1 == grid.n_steps:
-                self._record(t)
-            if self._stop_reason is not None:
-                break
-        return t
+        """Advance to the stop time, or until a stop is requested; return the time reached."""
+        k, n = 0, self.grid.n_steps
+        event_steps = sorted(self.actions)
+        while k < n and self._stop_reason is None:
+            if k in self.actions:
+                self._apply(self.actions[k])
+            k_end = next((e for e in event_steps if e > k), n)
+            k = self.stepping.advance(self, k, k_end)
+        return self.grid.time_at(k)
+
+    # -- what the ways of stepping report back --------------------------------------------------
+    @property
+    def csv_sink(self) -> tuple[np.ndarray, np.ndarray]:
+        """Where the compiled loop formats the rows it records (the CSV observer's buffer)."""
+        return self._csv.chunk_sink if self._csv is not None else NO_SINK
+
+    @property
+    def stop_requested(self) -> bool:
+        return self._stop_reason is not None
+
+    def step_done(self, k: int) -> None:
+        """Step ``k - 1`` is done: check the outputs and record the row if it is due."""
+        t = self.grid.time_at(k)
+        self._last_time, self._steps_done = t, k
+        self._check(t)
+        if k % self.grid.output_every == 0 or k == self.grid.n_steps:
+            self._record(t)
+
+    def rows_done(self, k: int, rows: np.ndarray) -> None:
+        """Steps up to ``k`` are done and ``rows`` (time first) recorded by the compiled loop."""
+        self._last_time, self._steps_done = self.grid.time_at(k), k
+        if len(rows):
+            self._recorded_time = float(rows[-1, 0])
+            for obs in self.observers:
+                record_rows(obs, rows)
+
+    def divergence_message(self, t: float) -> str:
+        return f"diverged at t = {t:.9g} s: {self._offender(self.bound)}"
 
     def _status_after_loop(self, t: float) -> tuple[str, str]:
         if self._stop_reason is None:
@@ -165,8 +227,7 @@ class Execution:
                 v = values.tolist()
                 total = sum(v)
                 if total != total or abs(total) == math.inf or max(map(abs, v)) > bound:
-                    message = f"diverged at t = {t:.9g} s: {self._offender(bound)}"
-                    raise DivergenceError(message, time=t)
+                    raise DivergenceError(self.divergence_message(t), time=t)
 
     def _offender(self, bound: float) -> str:
         for i, name in enumerate(self.system.names):

@@ -48,17 +48,11 @@ from numbers import Real
 from typing import Any, ClassVar
 
 import numpy as np
-from numba import types
 from numba.core.ccallback import CFunc
 
 from ..errors import SimulationError
+from .base import KERNEL_SIGNATURE, CompiledForm
 from .python_slave import PythonSlave
-
-_F64 = types.float64
-_PTR = types.CPointer(types.float64)
-
-#: ``status = kernel(t, dt, u, y, s, p)``: the signature every ``KERNEL`` is compiled with.
-KERNEL_SIGNATURE = types.int32(_F64, _F64, _PTR, _PTR, _PTR, _PTR)
 
 _GROUPS = ("INPUTS", "OUTPUTS", "STATES", "PARAMETERS")
 _KIND = {"INPUTS": "input", "OUTPUTS": "output", "STATES": "state", "PARAMETERS": "parameter"}
@@ -124,10 +118,7 @@ class KernelSlave(PythonSlave):
     def do_step(self, t: float, dt: float) -> None:
         status = self._kernel(t, dt, *self._args)
         if status != 0:
-            raise SimulationError(
-                f"kernel of component {self.name!r} returned status {status} at t = {t:.9g} s",
-                time=t,
-            )
+            raise SimulationError(_failure_message(self.name, status, t), time=t)
 
     def step(self, t: float, dt: float, u: np.ndarray) -> Sequence[float] | np.ndarray:
         """Run the kernel once on inputs ``u`` (copied into ``self.u``); the outputs, a copy."""
@@ -140,6 +131,21 @@ class KernelSlave(PythonSlave):
     def description(self) -> dict[str, object]:
         cls = type(self)
         return {"kind": "kernel", "class": f"{cls.__module__}:{cls.__qualname__}"}
+
+    def compiled_form(self, inputs: np.ndarray, outputs: np.ndarray) -> CompiledForm | str:
+        """``KERNEL`` on this slave's arrays (unless a subclass steps differently)."""
+        cls = type(self)
+        if any(getattr(cls, m) is not getattr(KernelSlave, m) for m in ("do_step", "step")):
+            return "a KernelSlave that overrides do_step or step"
+        index = np.asarray(inputs, dtype=np.int64), np.asarray(outputs, dtype=np.int64)
+        return CompiledForm(self.kernel_address, self.u, self.y, self.s, self.pv, *index)
+
+    def compiled_failure(self, status: int, t: float, dt: float) -> None:
+        raise SimulationError(_failure_message(self.name, status, t), time=t)
+
+
+def _failure_message(name: str, status: int, t: float) -> str:
+    return f"kernel of component {name!r} returned status {status} at t = {t:.9g} s"
 
 
 def check_kernel_class(cls: type[KernelSlave]) -> None:

@@ -2,7 +2,9 @@
 
 The execution calls ``started(info)`` once, ``record(t, row)`` at every output point
 (``row`` holds the recorded columns in ``info.columns`` order) and ``finished(outcome)``
-exactly once, also when the run failed or was interrupted.
+exactly once, also when the run failed or was interrupted. Rows recorded by the compiled
+loop come a chunk at a time: an observer may take them at once (``record_rows(rows)``,
+time in column 0); otherwise :func:`record_rows` hands them over one by one.
 """
 
 from __future__ import annotations
@@ -12,12 +14,12 @@ import sys
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Protocol, TextIO
+from typing import Any, Protocol
 
 import numpy as np
 import yaml
 
-from . import __version__
+from .. import __version__
 
 
 @dataclass(frozen=True)
@@ -60,27 +62,18 @@ class Observer(Protocol):
     def finished(self, outcome: RunOutcome) -> None: ...
 
 
-class CsvWriter:
-    """``OUTDIR/<name>.csv``: ``time`` then ``component.variable``, full precision, flushed rows."""
+#: the CSV sink of a run without a CSV file (the compiled loop formats nothing)
+NO_SINK = (np.zeros(7, dtype=np.int64), np.zeros(1, dtype=np.uint8))
 
-    def __init__(self, path: Path) -> None:
-        self.path = Path(path)
-        self._file: TextIO | None = None
 
-    def started(self, info: RunInfo) -> None:
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        # kept open for the whole run; line buffering flushes every row as it is written
-        self._file = open(self.path, "w", encoding="utf-8", newline="\n", buffering=1)  # noqa: SIM115
-        self._file.write(",".join(["time", *info.columns]) + "\n")
-
-    def record(self, t: float, row: np.ndarray) -> None:
-        assert self._file is not None
-        self._file.write(repr(t) + "," + ",".join(map(repr, row.tolist())) + "\n")
-
-    def finished(self, outcome: RunOutcome) -> None:
-        if self._file is not None:
-            self._file.close()
-            self._file = None
+def record_rows(observer: Observer, rows: np.ndarray) -> None:
+    """Hand ``observer`` a chunk of rows (time first), at once if it can take them so."""
+    take = getattr(observer, "record_rows", None)
+    if take is not None:
+        take(rows)
+        return
+    for row in rows:
+        observer.record(float(row[0]), row[1:])
 
 
 class MetadataWriter:
@@ -138,24 +131,26 @@ class Recorder:
 
     def __init__(self) -> None:
         self.columns: list[str] = []
-        self._times: list[float] = []
-        self._rows: list[np.ndarray] = []
+        self._chunks: list[np.ndarray] = []  # rows, time first
         self.outcome: RunOutcome | None = None
 
     def started(self, info: RunInfo) -> None:
         self.columns = list(info.columns)
 
     def record(self, t: float, row: np.ndarray) -> None:
-        self._times.append(t)
-        self._rows.append(row.copy())
+        self._chunks.append(np.concatenate([[t], row])[None, :])
+
+    def record_rows(self, rows: np.ndarray) -> None:
+        self._chunks.append(rows.copy())
 
     def finished(self, outcome: RunOutcome) -> None:
         self.outcome = outcome
 
     def result(self) -> RunResult:
-        data = np.array(self._rows) if self._rows else np.zeros((0, len(self.columns)))
-        outputs = {name: data[:, j] for j, name in enumerate(self.columns)}
-        return RunResult(np.array(self._times), outputs, self.outcome)
+        width = 1 + len(self.columns)
+        data = np.concatenate(self._chunks) if self._chunks else np.zeros((0, width))
+        outputs = {name: data[:, 1 + j] for j, name in enumerate(self.columns)}
+        return RunResult(data[:, 0].copy(), outputs, self.outcome)
 
 
 @dataclass
@@ -194,6 +189,9 @@ class ProgressBar:
             total = info.stop_time - info.start_time
             self._bar = tqdm(total=total, desc=info.name, unit="s", leave=False, mininterval=0.25)
             self._last = info.start_time
+
+    def record_rows(self, rows: np.ndarray) -> None:
+        self.record(float(rows[-1, 0]), rows[-1, 1:])
 
     def record(self, t: float, row: np.ndarray) -> None:
         if self._bar is not None and t - self._last >= 0.001 * self._bar.total:
@@ -237,3 +235,11 @@ def _plain(value: Any) -> Any:
     if isinstance(value, (str, int, float, bool)) or value is None:
         return value
     return str(value)
+
+
+from .csv import CsvWriter  # noqa: E402  (it needs nothing of the above but is part of the set)
+
+__all__ = [
+    "NO_SINK", "CsvWriter", "MetadataWriter", "Observer", "ProgressBar", "Recorder", "RunInfo",
+    "RunOutcome", "RunResult", "record_rows", "versions",
+]  # fmt: skip

@@ -1,12 +1,14 @@
 """Rows formatted but not yet written reach the CSV even if foreign code crashes the process.
 
-While a run is on (:func:`crash_guard`), handlers for SIGSEGV, SIGBUS, SIGFPE, SIGILL and
-SIGABRT write the bytes of ``csvfmt.SINK`` that are formatted but not written yet
+While a CSV file is open (:func:`crash_guard` with its sink), handlers for SIGSEGV, SIGBUS,
+SIGFPE, SIGILL and SIGABRT write the bytes of that sink (:mod:`.csv_format`) that are
+formatted but not written yet
 (``write(2)`` is async-signal-safe), put the previous action back and raise the signal again:
 it is delivered as the handler returns and takes its course (the process dies with it, or a
 previous handler such as faulthandler's runs), as it would without us. The handler is a
 cached numba cfunc that finds the sink, the saved actions and libc's functions by symbol
-name (registered with llvmlite at import). One run at a time uses the sink (a lock).
+name (registered with llvmlite at import). One sink at a time is guarded per process: a
+second CSV opened meanwhile (a nested or concurrent run) is written as usual, unguarded.
 """
 
 from __future__ import annotations
@@ -23,18 +25,19 @@ from llvmlite import binding, ir
 from numba import cfunc, types
 from numba.extending import intrinsic
 
-from .csvfmt import C_BUF, C_DONE, C_FD, C_POS, SINK
-from .ffi import ccall, i64_view
+from ..fast.ffi import ccall, i64_view
+from .csv_format import C_BUF, C_DONE, C_FD, C_POS, SINK_SIZE
 
 if sys.platform != "linux":  # _ACTION_WORDS: struct sigaction as glibc lays it out on 64-bit Linux
-    raise ImportError("the fast path's crash guard is written for Linux")
+    raise ImportError("the CSV crash guard is written for Linux")
 
 SIGNALS = (signal.SIGSEGV, signal.SIGBUS, signal.SIGFPE, signal.SIGILL, signal.SIGABRT)
 _ACTION_WORDS = 19  # struct sigaction (glibc, 64-bit): handler, 128-byte mask, flags, restorer
 _OLD = np.zeros((max(SIGNALS) + 1, _ACTION_WORDS), dtype=np.int64)  # previous actions
 _LOCK = threading.Lock()
 _LIBC = ctypes.CDLL(None)
-binding.add_symbol("fmrac_fast_sink", SINK.ctypes.data)
+_GUARDED = np.zeros(1, dtype=np.int64)  # the address of the guarded sink (0: none)
+binding.add_symbol("fmrac_guarded_sink", _GUARDED.ctypes.data)
 binding.add_symbol("fmrac_fast_old_actions", _OLD.ctypes.data)
 
 
@@ -53,13 +56,13 @@ def _symbol(name: str) -> Callable[[], int]:
     return address
 
 
-_sink, _old_actions = _symbol("fmrac_fast_sink"), _symbol("fmrac_fast_old_actions")
+_guarded, _old_actions = _symbol("fmrac_guarded_sink"), _symbol("fmrac_fast_old_actions")
 _write, _sigaction, _raise = _symbol("write"), _symbol("sigaction"), _symbol("raise")
 
 
 @cfunc(types.void(types.int32), cache=True)
 def _handler(sig):  # noqa: ANN001, ANN202
-    s = i64_view(_sink(), 7)
+    s = i64_view(i64_view(_guarded(), 1)[0], SINK_SIZE)
     fd = np.int32(s[C_FD])
     while s[C_DONE] < s[C_POS]:
         n = ccall(_write(), (fd, s[C_BUF] + s[C_DONE], s[C_POS] - s[C_DONE]))
@@ -71,12 +74,15 @@ def _handler(sig):  # noqa: ANN001, ANN202
 
 
 @contextmanager
-def crash_guard() -> Iterator[None]:
-    """Install the handlers (and hold the sink) for the duration of a run."""
-    with _LOCK:
+def crash_guard(sink: np.ndarray) -> Iterator[None]:
+    """Guard ``sink`` (install the handlers) while the block runs, unless one already is."""
+    if not _LOCK.acquire(blocking=False):
+        yield
+        return
+    try:
         action = np.zeros(_ACTION_WORDS, dtype=np.int64)
         action[0] = _handler.address
-        SINK[:] = 0  # no CSV until one is opened
+        _GUARDED[0] = sink.ctypes.data
         for sig in SIGNALS:
             _LIBC.sigaction(int(sig), ctypes.c_void_p(action.ctypes.data), _action(sig))
         try:
@@ -84,7 +90,9 @@ def crash_guard() -> Iterator[None]:
         finally:
             for sig in SIGNALS:
                 _LIBC.sigaction(int(sig), _action(sig), None)
-            SINK[:] = 0
+            _GUARDED[0] = 0
+    finally:
+        _LOCK.release()
 
 
 def _action(sig: int) -> ctypes.c_void_p:

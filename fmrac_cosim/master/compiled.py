@@ -1,0 +1,177 @@
+"""Advancing a system in chunks of steps in one compiled loop (:mod:`.compiled_loop`).
+
+:class:`CompiledStepping` is one of the two ways :class:`~.execution.Execution` advances a
+system (the other steps the algorithm once per step, in Python). It is possible when every
+slave offers a compiled form (:meth:`~fmrac_cosim.slaves.base.Slave.compiled_form`), asked
+for after ``start_simulation``; otherwise :func:`compiled_stepping` raises
+:class:`FastPathUnsupported` naming the first slave that has none and why.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Protocol
+
+import numpy as np
+
+from ..errors import DivergenceError, FmracError
+from ..slaves.base import CompiledForm
+from . import compiled_loop as cl
+from .schedule import TimeGrid
+from .system import System
+
+ROWS_PER_CHUNK = 4096
+
+
+class FastPathUnsupported(FmracError, NotImplementedError):
+    """The system cannot run compiled (a slave has no compiled form); says which and why.
+
+    A usage error when the fast path is required (``--path fast``): exit code 2."""
+
+    exit_code = 2
+
+
+def compiled_forms(system: System) -> list[CompiledForm]:
+    """Every slave's compiled form for its ports; FastPathUnsupported with the first reason."""
+    forms = []
+    for name, port in zip(system.names, system.ports):
+        form = system.slaves[name].compiled_form(port.input_handles, port.output_handles)
+        if isinstance(form, str):
+            raise FastPathUnsupported(f"fast path: component {name!r}: {form}")
+        forms.append(form)
+    return forms
+
+
+class Tables:
+    """The compiled loop's tables for a system and its slaves' compiled forms."""
+
+    def __init__(self, system: System, forms: Sequence[CompiledForm], order: Sequence[int]):
+        self.system, self.forms = system, list(forms)
+        sizes = [len(p.output_handles) for p in system.ports]
+        self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+        self.nodes = np.zeros((len(forms), cl.K_COLUMNS), dtype=np.int64)
+        self.order = np.array(order, dtype=np.int64)
+        self._nodes()
+        self.gather = self._gathers()
+        self.bus = self._bus()
+        self.cols = np.array(
+            [self.offsets[i] + p for i, p in system.column_positions()], dtype=np.int64
+        )
+
+    def _nodes(self) -> None:
+        for i, (f, port) in enumerate(zip(self.forms, self.system.ports)):
+            mapped = f.in_scale is not None or f.out_scale is not None
+            self.nodes[i] = (
+                f.kernel, _address(f.u), f.u.size, _address(f.y), f.y.size, _address(f.s),
+                _address(f.p), 0, 0, self.offsets[i], len(port.output_handles), int(mapped),
+            )  # fmt: skip
+
+    def _gathers(self) -> tuple[np.ndarray, ...]:
+        src, dst, scale, offset = [], [], [], []
+        for i, (f, port) in enumerate(zip(self.forms, self.system.ports)):
+            self.nodes[i, cl.K_IN] = len(src)
+            index = {int(h): j for j, h in enumerate(port.input_handles)}
+            for b in port.bindings:
+                for p, h in zip(b.source_positions, b.target_handles):
+                    j = index[int(h)]
+                    src.append(int(self.offsets[b.source] + p))
+                    dst.append(int(f.u_index[j]))
+                    scale.append(1.0 if f.in_scale is None else float(f.in_scale[j]))
+                    offset.append(0.0 if f.in_offset is None else float(f.in_offset[j]))
+            self.nodes[i, cl.K_NIN] = len(src) - self.nodes[i, cl.K_IN]
+        return (
+            np.array(src, dtype=np.int64), np.array(dst, dtype=np.int64),
+            np.array(scale, dtype=float), np.array(offset, dtype=float),
+        )  # fmt: skip
+
+    def _bus(self) -> tuple[np.ndarray, ...]:
+        pos, scale, offset = [], [], []
+        for f in self.forms:
+            n = f.y_index.size
+            pos += [int(p) for p in f.y_index]
+            scale += [1.0] * n if f.out_scale is None else [float(v) for v in f.out_scale]
+            offset += [0.0] * n if f.out_offset is None else [float(v) for v in f.out_offset]
+        values = np.zeros(int(self.offsets[-1]))
+        return values, np.array(pos, dtype=np.int64), np.array(scale), np.array(offset)
+
+    def load(self) -> None:
+        """The bus from ``System.values`` (the held outputs as Python last saw them)."""
+        for i, v in enumerate(self.system.values):
+            self.bus[0][self.offsets[i] : self.offsets[i + 1]] = v
+
+    def store(self) -> None:
+        """``System.values`` from the bus."""
+        values = self.bus[0]
+        self.system.values = [
+            values[self.offsets[i] : self.offsets[i + 1]].copy() for i in range(len(self.forms))
+        ]
+
+    @property
+    def packed(self) -> tuple:
+        return (self.nodes, self.order, self.jacobi, self.gather, self.bus, self.cols)
+
+
+class RunControl(Protocol):
+    """What a way of stepping needs of the execution it serves."""
+
+    grid: TimeGrid
+    bound: float
+    stop_requested: bool
+    csv_sink: tuple[np.ndarray, np.ndarray]
+
+    def rows_done(self, k: int, rows: np.ndarray) -> None: ...
+
+    def divergence_message(self, t: float) -> str: ...
+
+
+class CompiledStepping:
+    """Advances the system chunk by chunk in the compiled loop (``path: fast``)."""
+
+    path = "fast"
+
+    def __init__(self, tables: Tables, jacobi: bool) -> None:
+        tables.jacobi = jacobi
+        self.tables = tables
+        self.rows = np.zeros((ROWS_PER_CHUNK, 1 + tables.cols.size))
+        self.failure = np.zeros(2, dtype=np.int64)
+
+    def advance(self, run: RunControl, k: int, k_end: int) -> int:
+        """Steps ``k .. k_end - 1`` (or until a stop is requested); the steps reached."""
+        t, grid = self.tables, run.grid
+        t.load()
+        args = (grid.start, grid.step, grid.stop, grid.n_steps, grid.output_every, run.bound)
+        while k < k_end:
+            code, k, n = cl.run_chunk(
+                t.packed, args, run.csv_sink, self.rows, self.failure, k, k_end
+            )
+            t.store()
+            self._advanced(grid.time_at(k))
+            run.rows_done(k, self.rows[:n])
+            if code == cl.FAILED:
+                self._fail(grid.start + k * grid.step, grid.step)
+            if code == cl.DIVERGED:
+                time = grid.time_at(k)
+                raise DivergenceError(run.divergence_message(time), time=time)
+            if run.stop_requested:
+                break
+        return k
+
+    def _advanced(self, time: float) -> None:
+        for slave in self.tables.system.slaves.values():
+            slave.compiled_advanced(time)
+
+    def _fail(self, t: float, h: float) -> None:
+        i, status = int(self.failure[0]), int(self.failure[1])
+        system = self.tables.system
+        system.slaves[system.names[i]].compiled_failure(status, t, h)
+        raise FmracError(f"component {system.names[i]!r} failed with status {status}")
+
+
+def compiled_stepping(system: System, order: Sequence[int], jacobi: bool) -> CompiledStepping:
+    """The compiled way to advance ``system``; FastPathUnsupported if a slave has none."""
+    return CompiledStepping(Tables(system, compiled_forms(system), order), jacobi)
+
+
+def _address(a: np.ndarray) -> int:
+    assert a.flags.c_contiguous, "compiled forms need contiguous arrays"
+    return int(a.ctypes.data)

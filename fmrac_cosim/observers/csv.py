@@ -1,0 +1,82 @@
+"""``OUTDIR/<name>.csv``: ``time`` then ``component.variable``, ``%.17g``, every row written.
+
+Rows from Python (:meth:`CsvWriter.record`) are formatted and written at once; rows the
+compiled loop records are formatted by it into this writer's buffer (:attr:`chunk_sink`) as
+they are recorded and written after each chunk (:meth:`CsvWriter.record_rows`). While the
+file is open, a crash of foreign code (an FMU's segfault) still writes every formatted row
+first (:mod:`.crash_guard`). ``fmpy.util.read_csv`` reads the file.
+"""
+
+from __future__ import annotations
+
+import os
+from contextlib import ExitStack
+from pathlib import Path
+
+import numpy as np
+
+from .crash_guard import crash_guard
+from .csv_format import (
+    C_DONE,
+    C_POS,
+    CHARS_PER_VALUE,
+    SINK_SIZE,
+    append_row,
+    append_rows,
+    open_sink,
+)
+
+ROWS_PER_BUFFER = 4096  # rows the buffer holds (the compiled loop's chunk)
+
+
+class CsvWriter:
+    """The CSV observer of a run (see the module docstring)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self.sink = np.zeros(SINK_SIZE, dtype=np.int64)
+        self.out = np.zeros(1, dtype=np.uint8)
+        self._fd: int | None = None
+        self._guard = ExitStack()
+
+    @property
+    def chunk_sink(self) -> tuple[np.ndarray, np.ndarray]:
+        """What the compiled loop appends rows with: (sink, byte buffer)."""
+        return self.sink, self.out
+
+    def started(self, info: object) -> None:
+        columns = list(info.columns)  # type: ignore[attr-defined]
+        self.out = np.zeros(ROWS_PER_BUFFER * ((1 + len(columns)) * CHARS_PER_VALUE + 1), np.uint8)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
+        os.write(self._fd, (",".join(["time", *columns]) + "\n").encode())
+        open_sink(self.sink, self._fd, self.out)
+        self._guard.enter_context(crash_guard(self.sink))
+
+    def record(self, t: float, row: np.ndarray) -> None:
+        line = np.empty(1 + row.size)
+        line[0], line[1:] = t, row
+        append_row(self.sink, line, self.out)
+        self._flush()
+
+    def record_rows(self, rows: np.ndarray) -> None:
+        """Rows of a chunk (time first): already formatted if the compiled loop had our sink."""
+        if self.sink[C_POS] == self.sink[C_DONE]:
+            append_rows(self.sink, rows, self.out)
+        self._flush()
+
+    def finished(self, outcome: object) -> None:
+        if self._fd is not None:
+            self._flush()
+            os.close(self._fd)
+            self._fd = None
+        self.sink[:] = 0
+        self._guard.close()
+
+    def _flush(self) -> None:
+        """Write the rows appended since the last flush."""
+        assert self._fd is not None
+        view, sink = memoryview(self.out), self.sink
+        while sink[C_DONE] < sink[C_POS]:
+            sink[C_DONE] += os.write(self._fd, view[sink[C_DONE] : sink[C_POS]])
+        sink[C_POS] = sink[C_DONE] = 0
