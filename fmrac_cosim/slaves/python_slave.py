@@ -6,12 +6,16 @@ A Python slave declares its signals as class attributes and implements ``step``:
         INPUTS = {"q": 0.0, "dq": 0.0}          # name -> start value (used while unconnected)
         OUTPUTS = {"tau": 0.0}                  # name -> value before the first step
         PARAMETERS = {"kp": 100.0, "kd": 20.0}  # name -> default
+        STATES = {}                             # name -> initial value (self.s, float64)
 
         def step(self, t, dt, u):               # u: inputs sampled at t, in INPUTS order
             return [self.p["kp"] * -u[0] - self.p["kd"] * u[1]]   # held over [t, t + dt)
 
 ``initialize(t0)`` may be overridden to build internal state from the final parameters; it
-runs in ``start_simulation``. Everything else of the slave protocol is provided here.
+runs in ``start_simulation`` (after ``s`` is reset to the ``STATES`` values). Everything
+else of the slave protocol is provided here. A ``step`` that keeps to the compiled subset
+(:mod:`.compiled_python`: ``self.p[...]``, ``self.s``, ``u``, numbers) runs in the compiled
+loop too, the same step compiled by numba; any other runs step by step in Python.
 """
 
 from __future__ import annotations
@@ -21,7 +25,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .base import Slave, Variable
+from .base import CompiledForm, Slave, Variable
+from .compiled_python import WRONG_OUTPUT_COUNT, kernel_of, parameter_dtype
 
 
 class PythonSlave(Slave):
@@ -30,6 +35,7 @@ class PythonSlave(Slave):
     INPUTS: ClassVar[Mapping[str, float]] = {}
     OUTPUTS: ClassVar[Mapping[str, float]] = {}
     PARAMETERS: ClassVar[Mapping[str, Any]] = {}
+    STATES: ClassVar[Mapping[str, float]] = {}
 
     def __init__(self, name: str, parameters: Mapping[str, Any] | None = None) -> None:
         self.name = name
@@ -38,6 +44,8 @@ class PythonSlave(Slave):
         self._output_names = list(self.OUTPUTS)
         self.u = np.array([float(v) for v in self.INPUTS.values()], dtype=float)
         self.y = np.array([float(v) for v in self.OUTPUTS.values()], dtype=float)
+        self.s = np.array([float(v) for v in self.STATES.values()] or [0.0])[: len(self.STATES)]
+        self._record: np.ndarray | None = None  # the parameters as the compiled step reads them
         for key, value in (parameters or {}).items():
             self.set_parameter(key, value)
         self.start_time = 0.0
@@ -71,6 +79,8 @@ class PythonSlave(Slave):
     def set_parameter(self, name: str, value: object) -> None:
         if name in self.p:
             self.p[name] = value
+            if self._record is not None:
+                self._record[name] = value
         elif name in self._input_names:
             self.u[self._input_names.index(name)] = float(value)  # type: ignore[arg-type]
         else:
@@ -80,6 +90,7 @@ class PythonSlave(Slave):
         self.start_time, self.stop_time = start_time, stop_time
 
     def start_simulation(self) -> None:
+        self.s[:] = [float(v) for v in self.STATES.values()]
         self.initialize(self.start_time)
 
     def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
@@ -98,6 +109,32 @@ class PythonSlave(Slave):
     def description(self) -> dict[str, object]:
         cls = type(self)
         return {"kind": "python", "class": f"{cls.__module__}:{cls.__qualname__}"}
+
+    # -- compiled form ----------------------------------------------------------------------
+    def compiled_form(self, inputs: np.ndarray, outputs: np.ndarray) -> CompiledForm | str:
+        """``step`` compiled (see :mod:`.compiled_python`), or why it cannot be."""
+        cls = type(self)
+        if cls.do_step is not PythonSlave.do_step:
+            return "a Python slave that overrides do_step"
+        dtype = parameter_dtype(self.p)
+        if isinstance(dtype, str):
+            return dtype
+        kernel = kernel_of(cls, (self.u.size, self.y.size, self.s.size), dtype)
+        if isinstance(kernel, str):
+            return kernel
+        self._record = np.zeros(1, dtype=dtype)
+        for name, value in self.p.items():
+            self._record[name] = value
+        handles = np.asarray(inputs, dtype=np.int64), np.asarray(outputs, dtype=np.int64)
+        return CompiledForm(kernel.address, self.u, self.y, self.s, self._record, *handles)
+
+    def compiled_failure(self, status: int, t: float, dt: float) -> None:
+        if status == WRONG_OUTPUT_COUNT:
+            from ..errors import SimulationError
+
+            message = f"component {self.name!r}: step returned the wrong number of outputs"
+            raise SimulationError(f"{message} (expected {self.y.size}) at t = {t:.9g} s", time=t)
+        super().compiled_failure(status, t, dt)
 
 
 def _missing(name: str) -> int:
