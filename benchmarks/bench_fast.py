@@ -31,6 +31,7 @@ sys.path.insert(0, str(HERE))
 from floor import build_floor, run_floor  # noqa: E402
 from fmpy_loop import run_fmpy_loop  # noqa: E402
 
+from fmrac_cosim.build import build_stale  # noqa: E402
 from fmrac_cosim.config.loader import load_config  # noqa: E402
 from fmrac_cosim.config.model import RunConfig  # noqa: E402
 from fmrac_cosim.fast import run_fast  # noqa: E402
@@ -102,6 +103,7 @@ def main() -> None:
     for name in args.only or list(EXPERIMENTS):
         overrides = [] if args.stop is None else [f"stop_time={args.stop}"]
         config = load_config(EXPERIMENTS[name], overrides)
+        build_stale(config)
         with tempfile.TemporaryDirectory() as tmp:
             rows = measure(config, Path(tmp), args.repeats, args.slow_repeats)
         load = " ".join(f"{v:.2f}" for v in os.getloadavg())

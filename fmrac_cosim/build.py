@@ -16,20 +16,24 @@ An FMU holds ``modelDescription.xml``, ``sources/`` (every C file and header plu
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
 import tempfile
+import time
 import xml.etree.ElementTree as ET
 import zipfile
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import IO
 
 import fmpy
 from fmpy.build import build_platform_binary
 
+from .config.model import RunConfig
 from .errors import FmuError
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
@@ -86,7 +90,8 @@ def build_fmu(model_dir: Path, fmi_version: int = 2, out_dir: Path | None = None
     with tempfile.TemporaryDirectory(prefix="fmrac-build-") as tmp:
         unzip_dir = Path(tmp) / "fmu"
         _stage(model_dir, fmi_version, identifier, unzip_dir)
-        _compile(unzip_dir, Path(tmp) / "build", model_dir.name)
+        origins = {src.name: src for src in _c_sources(model_dir, fmi_version)}
+        _compile(unzip_dir, Path(tmp) / "build", model_dir.name, origins=origins)
         _check_binary(unzip_dir, identifier, fmi_version)
         return _pack(unzip_dir, out_dir / fmu_name(model_dir.name, fmi_version))
 
@@ -123,6 +128,8 @@ def ensure_fmu(
 def list_models(models_dir: Path | None = None) -> list[str]:
     """Names of the model directories (those with an ``FMI2`` or ``FMI3`` folder)."""
     root = models_dir if models_dir is not None else MODELS_DIR
+    if not root.is_dir():  # an installed package without the checkout's plant_models/
+        return []
     return sorted(
         d.name for d in root.iterdir() if d.is_dir() and any(d.glob("FMI[23]/modelDescription.xml"))
     )
@@ -231,8 +238,18 @@ def compile_fmu(fmu: Path, out: Path | None = None) -> Path:
         archive.close()
 
 
-def _compile(unzip_dir: Path, build_dir: Path, model: str, werror: bool = True) -> None:
-    """Compile sources/ into binaries/<platform>/ with fmpy's CMake project (-Werror: ours)."""
+def _compile(
+    unzip_dir: Path,
+    build_dir: Path,
+    model: str,
+    werror: bool = True,
+    origins: dict[str, Path] | None = None,
+) -> None:
+    """Compile sources/ into binaries/<platform>/ with fmpy's CMake project (-Werror: ours).
+
+    A failure names the compiler's first error, at the file it was copied from (``origins``,
+    by name) or else as ``sources/<name>``.
+    """
     build_dir.mkdir()
     options = {"CMAKE_C_FLAGS:STRING": "/WX" if os.name == "nt" else "-Werror"} if werror else {}
     if sys.platform.startswith("linux"):  # fmpy's CMakeLists does not link libm
@@ -250,11 +267,32 @@ def _compile(unzip_dir: Path, build_dir: Path, model: str, werror: bool = True) 
             raise BuildError(f"building {model}: CMake was not found ({exc})") from exc
         except subprocess.CalledProcessError as exc:
             log.seek(0)
-            errors = [ln.strip() for ln in log if "error" in ln.lower()][:3]
+            first = _first_error(log.read(), unzip_dir.resolve() / "sources", origins or {})
+            tool = Path(str(exc.cmd[0])).name
             raise BuildError(
-                f"building {model} failed ({Path(str(exc.cmd[0])).name} exited with "
-                f"{exc.returncode}): {' | '.join(errors) or 'see the CMake output'}"
+                f"building {model} failed: {first}"
+                if first
+                else f"building {model} failed ({tool} exited with {exc.returncode}); "
+                "no error line in its output"
             ) from exc
+
+
+_COMPILER_ERROR = re.compile(r":\d+(?::\d+)?: (?:fatal )?error\b|\berror C\d+")
+
+
+def _first_error(output: str, sources: Path, origins: dict[str, Path]) -> str:
+    """The compiler's first error line (else the first line that mentions an error), its
+    staged source paths replaced by where the files came from."""
+    lines = [ln.strip() for ln in output.splitlines()]
+    first = next((ln for ln in lines if _COMPILER_ERROR.search(ln)), None)
+    if first is None:
+        first = next((ln for ln in lines if "error" in ln.lower()), "")
+
+    def origin(match: re.Match[str]) -> str:
+        name = match.group(1)
+        return shown_path(origins[name]) if name in origins else f"sources/{name}"
+
+    return re.sub(re.escape(str(sources)) + r"[/\\]([^:/\\\s]+)", origin, first)
 
 
 @contextmanager
@@ -301,17 +339,113 @@ def _pack(unzip_dir: Path, fmu: Path) -> Path:
     return fmu
 
 
-def refresh_bundled(path: Path) -> None:
-    """If ``path`` names one of the bundled FMUs in ``fmus/``, build it when missing or stale.
+# -- bundled FMUs: what a config needs built, and building it visibly ---------------------------
 
-    Configs refer to ``fmus/TwoLinkRobot.fmu`` by path; this makes a fresh checkout (or an
-    edited C source) just work for ``run``, ``validate`` and ``paper``.
+
+@dataclass(frozen=True)
+class BundledFmu:
+    """An FMU in ``fmus/`` that is built from a model in ``plant_models/`` (for one version)."""
+
+    path: Path
+    model_dir: Path
+    fmi_version: int
+
+    @property
+    def model_description(self) -> Path:
+        """The ``modelDescription.xml`` the FMU is (or will be) built with."""
+        return model_description_path(self.model_dir, self.fmi_version)
+
+    def stale_reason(self) -> str | None:
+        """None if built and up to date, else why it needs building: ``missing`` or
+        ``sources changed`` (a source newer than the FMU, or gone)."""
+        if not self.path.is_file():
+            return "missing"
+        if is_stale(self.path, source_files(self.model_dir, self.fmi_version)):
+            return "sources changed"
+        return None
+
+
+@dataclass(frozen=True)
+class StaleFmu:
+    """A bundled FMU a config needs built, and why (see :meth:`BundledFmu.stale_reason`)."""
+
+    fmu: BundledFmu
+    reason: str
+
+
+def bundled_fmu(path: Path) -> BundledFmu | None:
+    """The bundled FMU ``path`` names (``fmus/TwoLinkRobot.fmu``, ...), or None.
+
+    Reads directory listings only; whether the file exists does not matter.
     """
-    path = Path(path).resolve()
-    if path.parent != FMUS_DIR.resolve():
-        return
+    path = Path(os.path.abspath(path))
+    try:
+        if path.parent.resolve() != FMUS_DIR.resolve():
+            return None
+    except (OSError, ValueError):  # a path the file system cannot take
+        return None
     for model in list_models():
-        for version in (2, 3):
+        model_dir = MODELS_DIR / model
+        for version in GLUE:
             if path.name == fmu_name(model, version):
-                ensure_fmu(model, version)
-                return
+                if not model_description_path(model_dir, version).is_file():
+                    return None
+                return BundledFmu(FMUS_DIR / path.name, model_dir, version)
+    return None
+
+
+def stale_bundled_fmus(configs: RunConfig | Iterable[RunConfig]) -> list[StaleFmu]:
+    """The bundled FMUs the configs' components name that are missing or stale, each once.
+
+    Configs refer to ``fmus/TwoLinkRobot.fmu`` by path; loading one never builds it (see
+    :func:`build_stale`). Nothing is written.
+    """
+    found: dict[Path, StaleFmu] = {}
+    for config in [configs] if isinstance(configs, RunConfig) else configs:
+        for component in config.components.values():
+            fmu = bundled_fmu(component.fmu) if component.fmu is not None else None
+            if fmu is not None and fmu.path not in found:
+                reason = fmu.stale_reason()
+                if reason is not None:
+                    found[fmu.path] = StaleFmu(fmu, reason)
+    return list(found.values())
+
+
+def build_stale(
+    configs: RunConfig | Iterable[RunConfig], report: IO[str] | None = None
+) -> list[Path]:
+    """Build the bundled FMUs the configs need (:func:`stale_bundled_fmus`); return them.
+
+    Each build is one line on ``report`` (default ``sys.stderr``), written before it starts
+    and finished after it: ``building fmus/TwoLinkRobot.fmu (missing) ... done in 1.2 s``.
+    A failure ends the line with ``failed`` and raises a one-line BuildError naming the FMU
+    and the compiler's first error. Call it before a run, in the process that starts the
+    workers (``run``, ``sweep`` and ``paper`` do).
+    """
+    stream = report if report is not None else sys.stderr
+    built = []
+    for stale in stale_bundled_fmus(configs):
+        shown = shown_path(stale.fmu.path)
+        stream.write(f"building {shown} ({stale.reason}) ... ")
+        stream.flush()
+        started = time.perf_counter()
+        try:
+            build_fmu(stale.fmu.model_dir, stale.fmu.fmi_version, stale.fmu.path.parent)
+        except BaseException as exc:
+            stream.write("failed\n")
+            stream.flush()
+            if isinstance(exc, (BuildError, OSError)):
+                raise BuildError(f"{shown}: {exc}") from exc
+            raise
+        stream.write(f"done in {time.perf_counter() - started:.1f} s\n")
+        stream.flush()
+        built.append(stale.fmu.path)
+    return built
+
+
+def shown_path(path: Path) -> str:
+    """``path`` relative to the working directory if it lies below it, else as it is."""
+    try:
+        return str(Path(path).relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)

@@ -15,10 +15,12 @@ from .errors import ConfigError, FmracError
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from .build import build_stale
     from .config.loader import load_config
     from .runner import run_config
 
     config = load_config(args.config, args.set or ())
+    build_stale(config)  # a missing or stale bundled FMU, one line each on stderr
     report = run_config(config, Path(args.output), path=args.path)
     outcome = report.outcome
     if not outcome.ok:
@@ -42,15 +44,19 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
+    from .build import shown_path
+    from .check import check_config
     from .config.loader import load_config
-    from .runner import build_system, scenario_actions
 
     config = load_config(args.config, args.set or ())
-    system = build_system(config)
-    try:
-        scenario_actions(config, system)
-    finally:
-        system.end_all()
+    for stale in check_config(config):
+        state = "missing" if stale.reason == "missing" else f"stale ({stale.reason})"
+        print(
+            f"note: {shown_path(stale.fmu.path)} is {state}: checked against "
+            f"{shown_path(stale.fmu.model_description)}; `fmrac-cosim build` or `run` "
+            "will build it",
+            file=sys.stderr,
+        )
     print(
         f"{args.config}: valid ({len(config.components)} components, "
         f"{len(config.connections)} connections, {config.n_steps} steps)"

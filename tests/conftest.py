@@ -1,5 +1,8 @@
 """Shared fixtures: the robot FMUs (built once per session) and test-model FMUs; and a
-session-wide check that no test leaves an extracted FMU in the temporary folder."""
+session-wide check that no test leaves an extracted FMU in the temporary folder.
+
+Loading a config never builds an FMU: a test that runs a shipped config (``configs/`` name
+``fmus/TwoLinkRobot.fmu``) asks for ``robot_fmu2``."""
 
 from __future__ import annotations
 

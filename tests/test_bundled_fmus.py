@@ -137,12 +137,11 @@ def test_validate_writes_nothing_and_notes_the_unbuilt_fmu_in_one_line(
 @pytest.mark.parametrize(
     ("change", "expected"),
     [
-        (("te.x, to", "te.xx, to"), "connections[0].from: .*'xx'.*did you mean 'x'"),
-        (("to: gain.u", "to: te.x"), "connections[0].to: .*'x'.*causality 'local'.*'input'"),
+        (("te.x, to", "te.xx, to"), "'te' has no variable 'xx'; did you mean 'x'"),
+        (("to: gain.u", "to: te.x"), r"connections\[0\]\.to: 'x' of 'te' has causality 'output'"),
         (("{period: 0.3}", "{perod: 0.3}"), "start_values.perod: the FMU has no variable"),
         (("{period: 0.3}", "{period: 0.3}, map: {p: prd}"), r"map\.p: the FMU has no variable"),
-        (("{period: 0.3}", "{period: 0.3}, interface: model_exchange, solver: {method: foo}"),
-         r"solver\.method"),  # fmt: skip
+        (("te.x, to", "te.k, to"), r"type mismatch: te\.k is Integer, gain\.u is Real"),
     ],
 )
 def test_validate_checks_an_unbuilt_fmu_against_its_model_description(
@@ -167,7 +166,7 @@ def test_validate_checks_events_and_outputs_of_an_unbuilt_fmu(
     assert "events[0].set.te.perio: unknown variable" in capsys.readouterr().err
     bad = good.replace("[te.x, te.k", "[te.x, te.kk")
     assert main(["validate", str(write_config(bundled, bad, "bad2.yaml"))]) == 2
-    assert "output.variables" in capsys.readouterr().err
+    assert "te.kk: 'te' has no variable 'kk'; did you mean 'k'?" in capsys.readouterr().err
 
 
 def test_validate_a_built_fmu_says_nothing_more(

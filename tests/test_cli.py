@@ -143,7 +143,7 @@ def test_a_run_killed_mid_way_keeps_every_row_it_wrote(tmp_path):
 
 
 @pytest.mark.integration
-def test_run_records_which_path_ran_and_fast_can_be_required(tmp_path, capsys):
+def test_run_records_which_path_ran_and_fast_can_be_required(tmp_path, capsys, robot_fmu2):
     from pathlib import Path
 
     cfg = Path(__file__).parents[1] / "configs" / "1khz" / "tracking_fmrac.yaml"

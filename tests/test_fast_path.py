@@ -34,6 +34,7 @@ from fmrac_cosim.runner import RunReport, run_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs" / "1khz"
+pytestmark = pytest.mark.usefixtures("robot_fmu2")  # the configs name fmus/TwoLinkRobot.fmu
 SHORT = ["stop_time=1.5", "robot.payload_time=0.7"]
 
 

@@ -21,7 +21,9 @@ def test_every_shipped_config_loads(path):
 
 
 @pytest.mark.integration
-def test_literal_gains_at_1_ms_stop_with_a_clear_divergence_and_keep_the_csv(tmp_path, capsys):
+def test_literal_gains_at_1_ms_stop_with_a_clear_divergence_and_keep_the_csv(
+    tmp_path, capsys, robot_fmu2
+):
     cfg = Path(__file__).parents[1] / "configs" / "paper" / "tracking_fmrac.yaml"
     code = main(
         ["run", str(cfg), "-o", str(tmp_path), "--set", "step_size=1e-3", "--set", "stop_time=3"]

@@ -15,6 +15,7 @@ from fmrac_cosim.runner import run_config
 pytest.importorskip("pythonfmu")
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "1khz" / "tracking_fmrac.yaml"
+pytestmark = pytest.mark.usefixtures("robot_fmu2")  # CONFIG names fmus/TwoLinkRobot.fmu
 RAD = math.pi / 180.0
 VENDOR_MAP = {
     "q1": {"name": "joint1.phi", "scale": RAD},

@@ -17,6 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from fmrac_cosim.build import build_stale
 from fmrac_cosim.config.loader import load_config
 from fmrac_cosim.config.model import RunConfig
 from fmrac_cosim.fast.plan import make_plan
@@ -100,6 +101,7 @@ def main() -> None:
     parser.add_argument("-o", "--outdir", default=None)
     args = parser.parse_args()
     config = load_config(args.config, args.set)
+    build_stale(config)
     outdir = Path(args.outdir or tempfile.mkdtemp(prefix="floor-"))
     outdir.mkdir(parents=True, exist_ok=True)
     csv, wall = run_floor(config, outdir)

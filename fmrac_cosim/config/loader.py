@@ -3,7 +3,8 @@
 Every problem with the file or its content raises :class:`ConfigError`, whose one line names
 the file, the key path and what was expected, e.g.
 ``config.yaml: components.robot.solvr: unknown key; did you mean 'solver'?``.
-Checks that need an FMU's or slave's variables belong to the system builder.
+Checks that need an FMU's or slave's variables belong to the system builder. Loading reads
+files and checks them, nothing else: it never builds or writes an FMU.
 """
 
 from __future__ import annotations
@@ -224,27 +225,23 @@ def _mapping(item: dict[str, Any], key: str) -> VariableMap:
 
 
 def _fmu_path(text: str, folder: Path, key: str) -> Path:
-    """The absolute path of an existing FMU, relative to the config file's folder."""
+    """The absolute path of an FMU, relative to the config file's folder: an existing file,
+    or a bundled FMU (``fmus/TwoLinkRobot.fmu``) that a run builds first (nothing is built
+    here; see :func:`fmrac_cosim.build.stale_bundled_fmus`)."""
     path = Path(os.path.abspath(folder / os.path.expanduser(text)))
-    _refresh_bundled_fmu(path, key)
     try:
         exists = path.exists()
     except (OSError, ValueError):
         exists = False
-    if not exists:
+    if not exists and not _bundled(path):
         fail(key, f"file not found: {path}")
     return path
 
 
-def _refresh_bundled_fmu(path: Path, key: str) -> None:
-    """Build a bundled FMU (fmus/TwoLinkRobot.fmu, ...) that is missing or stale."""
-    from ..build import refresh_bundled
-    from ..errors import FmracError
+def _bundled(path: Path) -> bool:
+    from ..build import bundled_fmu
 
-    try:
-        refresh_bundled(path)
-    except (FmracError, OSError) as exc:
-        fail(key, f"cannot build the bundled FMU {path.name}: {exc}")
+    return bundled_fmu(path) is not None
 
 
 def _solver(spec: dict[str, Any], key: str) -> SolverConfig:

@@ -13,6 +13,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..build import build_stale
 from ..config.loader import load_config
 from ..observers import RunResult
 from ..runner import run_config
@@ -82,17 +83,24 @@ def _run_one(config_path: str, overrides: tuple[str, ...], outdir: str) -> Paper
 
 
 def run_setting_jobs(settings: Sequence[Setting], outdir: Path, workers: int) -> dict[str, dict]:
-    """Run every (setting, experiment, controller) config, ``workers`` at a time."""
+    """Run every (setting, experiment, controller) config, ``workers`` at a time.
+
+    The configs are loaded here first (a config error stops everything before any run) and
+    the bundled FMUs they need built (:func:`fmrac_cosim.build.build_stale`, one line each on
+    stderr) before any worker starts; the workers only load and run.
+    """
+    runs = [
+        (s, f"{exp}_{ctrl}", str(CONFIG_ROOT / s.folder / f"{exp}_{ctrl}.yaml"), s.overrides(ctrl))
+        for s in settings
+        for exp in EXPERIMENTS
+        for ctrl in CONTROLLERS
+    ]
+    build_stale([load_config(path, overrides) for _, _, path, overrides in runs])
     jobs = {}
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        for s in settings:
-            for exp in EXPERIMENTS:
-                for ctrl in CONTROLLERS:
-                    path = CONFIG_ROOT / s.folder / f"{exp}_{ctrl}.yaml"
-                    future = pool.submit(
-                        _run_one, str(path), s.overrides(ctrl), str(outdir / s.name)
-                    )
-                    jobs[future] = (s.name, f"{exp}_{ctrl}")
+        for s, run, path, overrides in runs:
+            future = pool.submit(_run_one, path, overrides, str(outdir / s.name))
+            jobs[future] = (s.name, run)
         done: dict[str, dict[str, PaperRun]] = {s.name: {} for s in settings}
         for future in as_completed(jobs):
             setting, run = jobs[future]

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import yaml
 
+from ..build import build_stale
 from ..config.loader import config_from_dict, read_document
 from ..config.model import RunConfig
 from ..config.overrides import config_error, did_you_mean
@@ -69,7 +70,11 @@ class SweepReport:
 def prepare(
     config_path: str | Path, outdir: str | Path | None = None, sets: Sequence[str] = ()
 ) -> Campaign:
-    """Read, check and expand a sweep config; a ConfigError if anything is wrong."""
+    """Read, check and expand a sweep config; a ConfigError if anything is wrong.
+
+    The bundled FMUs the runs need are built here, missing or stale ones only, one line each
+    on stderr (:func:`fmrac_cosim.build.build_stale`): a run's digest covers its FMUs.
+    """
     path = Path(config_path)
     source = Path(os.path.abspath(path))
     document = read_document(path)
@@ -80,6 +85,7 @@ def prepare(
     spec = parse_sweep(document["sweep"], path)
     points = expand(spec)
     configs = check_points(document, source, sets, points, spec)
+    build_stale([base, *configs])  # the FMUs are hashed below; the workers never build
     check_signals(base, spec, path)
     outdir = Path(outdir) if outdir is not None else Path("results") / f"{base.name}_sweep"
     campaign = Campaign(base.name, source, outdir, spec, points, [])
