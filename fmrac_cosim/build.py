@@ -11,6 +11,11 @@ installed as package data: building FMUs needs a checkout (and CMake and a C com
 An FMU holds ``modelDescription.xml``, ``sources/`` (every C file and header plus a
 ``buildDescription.xml`` listing the sources, so ``fmpy compile`` can rebuild it elsewhere) and
 ``binaries/<platform>/<modelIdentifier>.so`` compiled with all warnings as errors.
+
+The *bundled* FMUs are ``fmus/<fmu_name>`` of the models in ``plant_models/``; configs name
+them by path (``fmus/TwoLinkRobot.fmu``). Loading a config never builds one:
+:func:`stale_bundled_fmus` says which a config needs built and why, :func:`build_stale` builds
+them visibly (the ``run``, ``sweep`` and ``paper`` commands call it before running).
 """
 
 from __future__ import annotations
