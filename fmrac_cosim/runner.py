@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import tempfile
+import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from .config.model import ComponentConfig, RunConfig, VariableRef
@@ -187,4 +189,26 @@ def run_config(
     return RunReport(outcome, recorder.result(), csv, meta, kind, execution.fast_path_reason)
 
 
-__all__ = ["RunReport", "build_system", "create_slave", "run_config"]
+def warm_up(configs: Sequence[RunConfig]) -> float:
+    """Compile, or load from numba's disk cache, what runs of ``configs`` execute; seconds.
+
+    Each distinct set of components runs two steps here, with a CSV in a temporary folder:
+    worker processes started afterwards load the compiled code from the cache instead of
+    each compiling it again.
+    """
+    started = time.perf_counter()
+    seen: set[tuple] = set()
+    with tempfile.TemporaryDirectory(prefix="fmrac_cosim_warm_") as folder:
+        for config in configs:
+            key = tuple((n, c.type, str(c.fmu), c.interface) for n, c in config.components.items())
+            if key in seen:
+                continue
+            seen.add(key)
+            short = replace(config, stop_time=config.start_time + 2 * config.step_size, events=())
+            run_config(
+                replace(short, output_interval=config.step_size), Path(folder), progress=False
+            )
+    return time.perf_counter() - started
+
+
+__all__ = ["RunReport", "build_system", "create_slave", "run_config", "warm_up"]

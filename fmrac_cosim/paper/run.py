@@ -16,7 +16,7 @@ from pathlib import Path
 from ..build import build_stale
 from ..config.loader import load_config
 from ..observers import RunResult
-from ..runner import run_config
+from ..runner import run_config, warm_up
 from . import figures
 from .report import MetricRow, verdicts, window_rows, write_tables
 
@@ -95,7 +95,10 @@ def run_setting_jobs(settings: Sequence[Setting], outdir: Path, workers: int) ->
         for exp in EXPERIMENTS
         for ctrl in CONTROLLERS
     ]
-    build_stale([load_config(path, overrides) for _, _, path, overrides in runs])
+    configs = [load_config(path, overrides) for _, _, path, overrides in runs]
+    build_stale(configs)
+    seconds = warm_up(configs)
+    print(f"  compiled kernels (or loaded them from numba's cache) in {seconds:.1f} s", flush=True)
     jobs = {}
     with ProcessPoolExecutor(max_workers=workers) as pool:
         for s, run, path, overrides in runs:
