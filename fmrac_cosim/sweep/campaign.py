@@ -24,6 +24,7 @@ from ..build import build_stale
 from ..config.loader import config_from_dict, read_document
 from ..config.model import RunConfig
 from ..config.overrides import config_error, did_you_mean
+from ..runner import warm_up
 from .execute import describe_cluster, execute
 from .points import RunPoint, check_points, expand, run_document
 from .spec import SweepSpec, parse_sweep
@@ -161,6 +162,9 @@ def run_sweep(
     report = resume(campaign, retry_failed)
     todo = [task for task in campaign.tasks if task.run_id not in report.skipped]
     done = {record.run_id: record for record in report.records}
+    if todo and workers != 0:  # compile once here, before the workers load it from the cache
+        first = todo[0]
+        warm_up([config_from_dict(first.document, first.source, first.overrides)])
     try:
         for record in execute(todo, workers=workers, scheduler=scheduler, progress=progress):
             done[record.run_id] = record
