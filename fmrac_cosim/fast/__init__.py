@@ -8,7 +8,7 @@ Jacobi, with scenario events; the same results as the generic path. It raises
 :mod:`fmrac_cosim.fast.plan`), before any file is written.
 """
 
-from ._cache import refresh as _refresh_cache
+from ..numba_cache import refresh as _refresh_cache
 
 _refresh_cache()
 

@@ -23,8 +23,8 @@ from llvmlite import binding, ir
 from numba import cfunc, types
 from numba.extending import intrinsic
 
+from ..fmi.native import ccall, i64_view
 from .csvfmt import C_BUF, C_DONE, C_FD, C_POS, SINK
-from .ffi import ccall, i64_view
 
 if sys.platform != "linux":  # _ACTION_WORDS: struct sigaction as glibc lays it out on 64-bit Linux
     raise ImportError("the fast path's crash guard is written for Linux")

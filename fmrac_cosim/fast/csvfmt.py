@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from .ffi import ccall
+from ..fmi.native import ccall
 
 _FORMAT = ctypes.create_string_buffer(b"%.17g")
 _CHARS_PER_VALUE = 26  # "%.17g" needs at most 24 characters, plus the separator

@@ -19,8 +19,8 @@ import math
 
 from numba import njit
 
+from ..fmi.native import unmanaged
 from .csvfmt import C_ON, append_row
-from .ffi import unmanaged
 from .me import DIVERGED, OK
 from .nodes import N_NOUT, N_OUT, gather, read, step
 
@@ -72,7 +72,7 @@ def record(bus, cols, t, row) -> None:  # noqa: ANN001
 
 @njit(cache=True, inline="always")
 def _borrowed(net, busv, gat):  # noqa: ANN001, ANN202
-    """The tables as :func:`.ffi.unmanaged` views (no reference counting in the loop)."""
+    """The tables as :func:`~fmrac_cosim.fmi.native.unmanaged` views (no reference counting)."""
     u = unmanaged
     ev = (u(net[8][0]), u(net[8][1]), u(net[8][2]))
     net = (

@@ -6,7 +6,7 @@ end point, ``completedIntegratorStep`` after each accepted step, the event itera
 FMI 2 and FMI 3 alike: only completedIntegratorStep and the event update differ in their
 arguments (FMI 3's ``bool*`` flags are written into zeroed int32 slots and read as such).
 
-Arrays of one FMU: ``f`` its address table (:func:`.ffi.fmu_table`), ``rs`` the state vector
+Arrays of one FMU: ``f`` its address table (:func:`~.native.fmu_table`), ``rs`` the state vector
 (``S_*``), ``w`` 9 rows of nx (states and work rows) and ``zw`` 3 rows of nz (indicators),
 both flat, and ``ev`` the shared scratch (event info as int32/float64, two int32 flags).
 The bool slots rely on a little-endian machine (x86-64, AArch64). Return codes ``OK``,
@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .ffi import ccall, unmanaged
+from ..fmi.native import ccall, unmanaged
 
 OK, TERMINATE, FMI_ERROR, DIVERGED, KERNEL_ERROR = 0, 1, 2, 3, 4
 SET_TIME, SET_X, GET_DX, GET_Z, GET_X, COMPLETED, SET_REAL, GET_REAL = 1, 2, 3, 4, 5, 6, 7, 8

@@ -13,9 +13,9 @@ import numpy as np
 
 from ..config.model import RunConfig
 from ..errors import SimulationError
+from ..fmi.native import FUNCTIONS, N_FUNCTIONS, fmu_table
 from ..master.system import System
 from . import nodes as nd_
-from .ffi import FUNCTIONS, N_FUNCTIONS, fmu_table
 from .me import (
     FMI_ERROR,
     GET_REAL,

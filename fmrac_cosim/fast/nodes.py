@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..fmi.native import ccall, f64_view
 from .control import (
     C_SIZE,
     F_SIZE,
@@ -34,7 +35,6 @@ from .control import (
     reference_outputs,
     signal_source_value,
 )
-from .ffi import ccall, f64_view
 from .me import DO_STEP, FMI_ERROR, GET_REAL, KERNEL_ERROR, OK, S_FN, S_STATUS, SET_REAL, me_advance
 from .plan import CS, FMRAC, KERNEL, ME, PD, RAC, REF, SIGNAL
 

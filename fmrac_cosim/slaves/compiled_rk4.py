@@ -14,7 +14,7 @@ import ctypes
 import numpy as np
 
 from ..fast import me
-from ..fast.ffi import FUNCTIONS, fmu_table
+from ..fmi.native import FUNCTIONS, fmu_table
 from .me_model import MeModel
 
 

@@ -1,0 +1,274 @@
+"""An FMU's C functions called from numba-compiled code: the address table and one wrapper a call.
+
+:func:`ccall` ``(address, (arg, ...))`` calls the C function at ``address`` with the given
+arguments (``int64``: pointers and ``size_t``, ``int32``: ``int`` and ``bool``, ``float64``:
+``double``) and returns its ``int`` result. :func:`f64_view` ``(address, n)`` is a float64
+array over memory given by address (a slave's own numpy arrays). Addresses are plain
+integers, so the kernels using them cache.
+
+An FMU's table ``f`` (:func:`fmu_table`) is its component, then the address of each function
+of ``FUNCTIONS[version]``; the wrappers (:func:`set_time`, :func:`get_derivatives`, ...) take
+it and return the FMI status. The event scratch (:func:`event_scratch`) holds what the event
+update, completedIntegratorStep and FMI 3's doStep write through their out-pointers: FMI 3's
+``bool*`` flags go into zeroed int32 slots and are read as such, which relies on a
+little-endian machine (x86-64, AArch64).
+"""
+
+from __future__ import annotations
+
+import ctypes
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from llvmlite import ir
+from numba import carray, njit, types
+from numba.extending import intrinsic
+
+from ..numba_cache import refresh
+
+refresh()  # before any kernel of the compiled modules is loaded from the cache
+
+# the functions compiled code calls, in the order of the address table (index - 1)
+FUNCTIONS = {
+    2: (
+        "fmi2SetTime",
+        "fmi2SetContinuousStates",
+        "fmi2GetDerivatives",
+        "fmi2GetEventIndicators",
+        "fmi2GetContinuousStates",
+        "fmi2CompletedIntegratorStep",
+        "fmi2SetReal",
+        "fmi2GetReal",
+        "fmi2EnterEventMode",
+        "fmi2NewDiscreteStates",
+        "fmi2EnterContinuousTimeMode",
+        "fmi2DoStep",
+    ),
+    3: (
+        "fmi3SetTime",
+        "fmi3SetContinuousStates",
+        "fmi3GetContinuousStateDerivatives",
+        "fmi3GetEventIndicators",
+        "fmi3GetContinuousStates",
+        "fmi3CompletedIntegratorStep",
+        "fmi3SetFloat64",
+        "fmi3GetFloat64",
+        "fmi3EnterEventMode",
+        "fmi3UpdateDiscreteStates",
+        "fmi3EnterContinuousTimeMode",
+        "fmi3DoStep",
+    ),
+}
+N_FUNCTIONS = 12
+TABLE_SIZE = 1 + N_FUNCTIONS
+SET_TIME, SET_X, GET_DX, GET_Z, GET_X, COMPLETED, SET_REAL, GET_REAL = 1, 2, 3, 4, 5, 6, 7, 8
+ENTER_EVENT, NEW_DISCRETE, ENTER_CONTINUOUS, DO_STEP = 9, 10, 11, 12
+_CS_FUNCTIONS = (SET_REAL, GET_REAL, DO_STEP)
+# a state array's first two slots record a failed call: its table index and its status
+FAILED_FN, FAILED_STATUS = 0, 1
+# the event scratch in float64 words: event info (int32 flags, the next time in word 3), flags
+EVENT_WORDS = 5
+
+
+# -- intrinsics ---------------------------------------------------------------------------------
+@intrinsic
+def ccall(typingctx, address, args):  # noqa: ANN001, ANN201
+    """``int f(args...)`` at ``address`` (an integer); ``args`` a tuple of int64/int32/float64."""
+    if not isinstance(address, types.Integer) or not isinstance(args, types.BaseTuple):
+        return None
+    sig = types.int32(address, args)
+
+    def codegen(context, builder, signature, llargs):  # noqa: ANN001, ANN202
+        fn_address, packed = llargs
+        arg_types = [context.get_value_type(t) for t in args.types]
+        fnty = ir.FunctionType(ir.IntType(32), arg_types)
+        fn = builder.inttoptr(fn_address, fnty.as_pointer())
+        values = [builder.extract_value(packed, i) for i in range(len(args.types))]
+        return builder.call(fn, values)
+
+    return sig, codegen
+
+
+@intrinsic
+def unmanaged(typingctx, array):  # noqa: ANN001, ANN201
+    """``array`` without its reference count (a borrowed view): numba then needs no atomic
+    increments and decrements for it and the views taken from it (the caller keeps it alive)."""
+    if not isinstance(array, types.Array):
+        return None
+
+    def codegen(context, builder, signature, llargs):  # noqa: ANN001, ANN202
+        source = context.make_array(array)(context, builder, value=llargs[0])
+        view = context.make_array(array)(context, builder)
+        for name in ("nitems", "itemsize", "data", "shape", "strides"):
+            setattr(view, name, getattr(source, name))
+        view.meminfo = context.get_constant_null(types.MemInfoPointer(array.dtype))
+        view.parent = context.get_constant_null(types.pyobject)
+        return view._getvalue()
+
+    return array(array), codegen
+
+
+def _pointer_to(dtype: types.Type):  # noqa: ANN202
+    """A compiled ``(address) -> dtype*``: an integer address as a typed pointer."""
+    ptr = types.CPointer(dtype)
+
+    @intrinsic
+    def pointer(typingctx, address):  # noqa: ANN001, ANN202
+        if not isinstance(address, types.Integer):
+            return None
+
+        def codegen(context, builder, signature, llargs):  # noqa: ANN001, ANN202
+            return builder.inttoptr(llargs[0], context.get_value_type(ptr))
+
+        return ptr(address), codegen
+
+    return pointer
+
+
+_f64_pointer, _i64_pointer = _pointer_to(types.float64), _pointer_to(types.int64)
+
+
+@njit(cache=True)
+def i64_view(address: int, n: int) -> np.ndarray:
+    """An int64 array of ``n`` elements over the memory at ``address``."""
+    return carray(_i64_pointer(address), n)
+
+
+@njit(cache=True)
+def f64_view(address: int, n: int) -> np.ndarray:
+    """A float64 array of ``n`` elements over the memory at ``address``."""
+    return carray(_f64_pointer(address), n)
+
+
+# -- the address table --------------------------------------------------------------------------
+def address_of(raw: Callable[[str], Any], name: str) -> int:
+    """The address of the library function ``name`` (``raw``: name -> ctypes function)."""
+    return ctypes.cast(raw(name), ctypes.c_void_p).value or 0
+
+
+def _handle(component: Any) -> int:
+    return component.value if isinstance(component, ctypes.c_void_p) else int(component or 0)
+
+
+def fmu_table(instance: Any) -> np.ndarray:
+    """``[component, address of each of FUNCTIONS[version]]`` (0: not used by its interface)."""
+    names = FUNCTIONS[instance.fmi_version]
+    cs = instance.kind == "co_simulation"
+    wanted = _CS_FUNCTIONS if cs else tuple(range(1, N_FUNCTIONS))
+    table = np.zeros(TABLE_SIZE, dtype=np.int64)
+    table[0] = _handle(instance.component)
+    for i in wanted:
+        table[i] = address_of(instance.raw, names[i - 1])
+    return table
+
+
+def event_scratch() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``ev``: the event info as int32 and as float64, and two int32 flags, over one buffer
+    of :data:`EVENT_WORDS` float64 starting at ``ev[1]``."""
+    return event_views(np.zeros(EVENT_WORDS))
+
+
+@njit(cache=True)
+def event_views(buffer: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The three views of :func:`event_scratch` over ``buffer``."""
+    return buffer[:4].view(np.int32), buffer[:4], buffer[4:].view(np.int32)
+
+
+@njit(cache=True)
+def failed(record: np.ndarray, fn: int, status: int) -> bool:
+    """Record a Discard/Error/Fatal ``status`` of function ``fn``; True if it is one."""
+    if status > 1:
+        record[FAILED_FN], record[FAILED_STATUS] = fn, status
+        return True
+    return False
+
+
+# -- the calls ----------------------------------------------------------------------------------
+@njit(cache=True)
+def set_time(f: np.ndarray, t: float) -> int:
+    return ccall(f[SET_TIME], (f[0], t))
+
+
+@njit(cache=True)
+def set_states(f: np.ndarray, x: np.ndarray) -> int:
+    return ccall(f[SET_X], (f[0], x.ctypes.data, x.size))
+
+
+@njit(cache=True)
+def get_states(f: np.ndarray, x: np.ndarray) -> int:
+    return ccall(f[GET_X], (f[0], x.ctypes.data, x.size))
+
+
+@njit(cache=True)
+def get_derivatives(f: np.ndarray, dx: np.ndarray) -> int:
+    return ccall(f[GET_DX], (f[0], dx.ctypes.data, dx.size))
+
+
+@njit(cache=True)
+def get_indicators(f: np.ndarray, z: np.ndarray) -> int:
+    return ccall(f[GET_Z], (f[0], z.ctypes.data, z.size))
+
+
+@njit(cache=True)
+def completed_step(f: np.ndarray, flags: np.ndarray) -> int:
+    """completedIntegratorStep(noSetFMUStatePriorToCurrentPoint = true): enter event mode and
+    terminate into ``flags`` (zeroed first)."""
+    flags[:] = 0
+    return ccall(f[COMPLETED], (f[0], np.int32(1), flags.ctypes.data, flags[1:].ctypes.data))
+
+
+@njit(cache=True)
+def update_discrete(f: np.ndarray, info: np.ndarray, version: int) -> int:
+    """fmi2NewDiscreteStates / fmi3UpdateDiscreteStates into ``info`` (zeroed first): int32
+    slots needed, terminate, nominals changed, values changed, next time defined; the next
+    time in bytes 24..31."""
+    info[:] = 0
+    if version == 2:
+        return ccall(f[NEW_DISCRETE], (f[0], info.ctypes.data))
+    needed, stop, nominals = info.ctypes.data, info[1:].ctypes.data, info[2:].ctypes.data
+    values, defined, t_next = info[3:].ctypes.data, info[4:].ctypes.data, info[6:].ctypes.data
+    return ccall(f[NEW_DISCRETE], (f[0], needed, stop, nominals, values, defined, t_next))
+
+
+@njit(cache=True)
+def enter_event_mode(f: np.ndarray) -> int:
+    return ccall(f[ENTER_EVENT], (f[0],))
+
+
+@njit(cache=True)
+def enter_continuous_mode(f: np.ndarray) -> int:
+    return ccall(f[ENTER_CONTINUOUS], (f[0],))
+
+
+@njit(cache=True)
+def _reals(f: np.ndarray, fn: int, version: int, vrs: np.ndarray, values: np.ndarray) -> int:
+    """fmi2SetReal/GetReal or fmi3SetFloat64/GetFloat64 (``fn``) of ``values`` at ``vrs``."""
+    n = vrs.size
+    if version == 2:
+        return ccall(f[fn], (f[0], vrs.ctypes.data, n, values.ctypes.data))
+    return ccall(f[fn], (f[0], vrs.ctypes.data, n, values.ctypes.data, n))
+
+
+@njit(cache=True)
+def set_reals(f: np.ndarray, version: int, vrs: np.ndarray, values: np.ndarray) -> int:
+    return _reals(f, SET_REAL, version, vrs, values)
+
+
+@njit(cache=True)
+def get_reals(f: np.ndarray, version: int, vrs: np.ndarray, values: np.ndarray) -> int:
+    return _reals(f, GET_REAL, version, vrs, values)
+
+
+@njit(cache=True)
+def do_step(f: np.ndarray, version: int, t: float, h: float, info: np.ndarray) -> int:
+    """doStep(t, h, noSetFMUStatePriorToCurrentPoint = true); FMI 3's out-flags go into the
+    event info ``info`` (int32 view) and are ignored, as the generic Co-Simulation slave
+    ignores them."""
+    one = np.int32(1)
+    if version == 2:
+        return ccall(f[DO_STEP], (f[0], t, h, one))
+    info[:] = 0
+    flags = (info.ctypes.data, info[1:].ctypes.data, info[2:].ctypes.data)
+    last = info[6:].ctypes.data
+    return ccall(f[DO_STEP], (f[0], t, h, one, flags[0], flags[1], flags[2], last))

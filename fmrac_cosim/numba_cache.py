@@ -1,0 +1,43 @@
+"""Keep numba's on-disk cache consistent across the modules of compiled code.
+
+numba's ``cache=True`` checks only the source file of the function it loads; a kernel that
+calls a kernel of another module keeps a stale copy when that module changes. Before the
+kernels are compiled or loaded, :func:`refresh` drops every cached kernel of these modules if
+any of their source files changed.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parent
+# every module with numba-compiled code that calls compiled code of another module
+SOURCES = (
+    *sorted((PACKAGE / "fast").glob("*.py")),
+    PACKAGE / "fmi" / "native.py",
+)
+STAMP = PACKAGE / "__pycache__" / "numba_sources.sha256"
+
+
+@functools.cache
+def refresh() -> None:
+    """Delete the modules' ``__pycache__/*.nbi|*.nbc`` when their sources differ from the stamp
+    (once per process)."""
+    digest = hashlib.sha256()
+    for path in SOURCES:
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    try:
+        if STAMP.read_text() == digest.hexdigest():
+            return
+    except OSError:
+        pass
+    try:
+        for path in SOURCES:
+            for cached in path.parent.glob(f"__pycache__/{path.stem}.*.nb[ic]"):
+                cached.unlink(missing_ok=True)
+        STAMP.parent.mkdir(exist_ok=True)
+        STAMP.write_text(digest.hexdigest())
+    except OSError:  # a read-only install: numba falls back to compiling in memory
+        pass
