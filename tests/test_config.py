@@ -308,6 +308,10 @@ SCHEMA_ERRORS = [
         "did you mean 'rk4'?",
     ),
     (
+        _set("components/robot/solver/compiled", False),
+        "components.robot.solver.compiled: no longer an option: rk4 is always compiled (remove",
+    ),
+    (
         _set("components/robot/solver/substeps", 0),
         "components.robot.solver.substeps: expected an integer >= 1, got 0",
     ),

@@ -73,22 +73,3 @@ def test_time_events_cut_the_step_exactly(method, version, test_model_fmu):
     np.testing.assert_allclose(res["clock.x"], exact, atol=1e-12, rtol=0)
     assert res["clock.x"][-1] == pytest.approx(1.2, abs=1e-12)
     assert slave.integrator.n_events == 3
-
-
-@pytest.mark.parametrize("version", [2, 3])
-@pytest.mark.parametrize(
-    "model, names, h, n", [("BouncingBall", ["h", "v"], 0.01, 180), ("TimeEvents", ["x"], 0.25, 4)]
-)
-def test_compiled_rk4_equals_the_python_rk4_bit_for_bit(
-    model, names, h, n, version, test_model_fmu
-):
-    fmu = test_model_fmu(model, version)
-    runs = {}
-    for compiled in (True, False):
-        solver = SolverConfig(method="rk4", substeps=5, event_tolerance=1e-12, compiled=compiled)
-        slave, res = run_alone(ModelExchangeSlave("m", fmu, {}, solver), names, h=h, n=n)
-        assert type(slave.integrator).__name__ == ("CompiledRk4" if compiled else "Rk4")
-        runs[compiled] = (res, slave.integrator.n_events)
-    assert runs[True][1] == runs[False][1] > 0
-    for name in names:
-        np.testing.assert_array_equal(runs[True][0][f"m.{name}"], runs[False][0][f"m.{name}"])

@@ -134,8 +134,7 @@ def reference_sign_friction(h=H, n=STEPS, torque=swinging_torque):
     return np.array(out)
 
 
-@pytest.mark.parametrize("compiled", [True, False])
-def test_robot_sign_friction_locates_the_velocity_crossings(compiled, robot_fmu2):
+def test_robot_sign_friction_locates_the_velocity_crossings(robot_fmu2):
     slave_holder = {}
 
     def make():
@@ -146,7 +145,7 @@ def test_robot_sign_friction_locates_the_velocity_crossings(compiled, robot_fmu2
             "robot",
             robot_fmu2,
             {"coulomb": 0},
-            SolverConfig(method="rk4", substeps=4, event_tolerance=1e-12, compiled=compiled),
+            SolverConfig(method="rk4", substeps=4, event_tolerance=1e-12),
         )
         slave_holder["robot"] = robot
         return [source, robot]

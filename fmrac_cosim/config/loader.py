@@ -256,7 +256,6 @@ def _solver(spec: dict[str, Any], key: str) -> SolverConfig:
     return SolverConfig(
         method=spec.get("method", defaults.method),
         substeps=int(spec.get("substeps", defaults.substeps)),
-        compiled=bool(spec.get("compiled", defaults.compiled)),
         max_steps=int(spec.get("max_steps", defaults.max_steps)),
         **tolerances,
     )

@@ -34,7 +34,6 @@ class SolverConfig:
     rtol: float = 1e-8
     atol: float = 1e-10
     event_tolerance: float = 1e-10
-    compiled: bool = True  # rk4: the compiled integrator (same results) if numba exists
     max_steps: int = 100_000  # cvode: internal steps per communication step before it gives up
 
 

@@ -2,7 +2,8 @@
 
 :func:`read_yaml` parses a file (syntax errors with their line and column); :func:`check_schema`
 raises the most relevant ``schema.json`` violation, phrased from the schema
-(``unknown key; did you mean 'solver'?``, ``expected a number > 0, got 'fast'``). The loader
+(``unknown key; did you mean 'solver'?``, ``expected a number > 0, got 'fast'``; a key
+marked ``x-removed`` in the schema: its message). The loader
 turns an :class:`Invalid` into a ConfigError naming the file.
 """
 
@@ -93,6 +94,8 @@ def _explain(error: ValidationError) -> tuple[str, str]:
     """``(key path, problem)`` for one jsonschema error, phrased from the schema."""
     path = list(error.absolute_path)
     schema, instance = error.schema, error.instance
+    if "x-removed" in schema:
+        return key_path(path), schema["x-removed"]
     if _is_name_error(error):
         return key_path([*path, str(instance)]), f"invalid name; expected {_expected(schema)}"
     if error.validator == "additionalProperties":

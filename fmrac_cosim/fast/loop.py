@@ -8,7 +8,7 @@ from the bus, step it, read its outputs into the bus) or
 all step, then all read); then the divergence check over the whole bus
 (``Execution._check``) and the row of recorded columns (bus entries ``cols``).
 
-Return codes (:mod:`.me`): ``OK``, ``TERMINATE`` (an FMU asked to stop), ``FMI_ERROR`` and
+Return codes (:mod:`.nodes`): ``OK``, ``TERMINATE`` (an FMU asked to stop), ``FMI_ERROR`` and
 ``KERNEL_ERROR`` (``err`` says which node, function and status), ``DIVERGED``. Each row is
 formatted into the CSV's chunk buffer as it is recorded (:func:`.csvfmt.append_row`).
 """
@@ -19,10 +19,9 @@ import math
 
 from numba import njit
 
-from ..fmi.native import unmanaged
+from ..fmi.native import OK, unmanaged
 from .csvfmt import C_ON, append_row
-from .me import DIVERGED, OK
-from .nodes import N_NOUT, N_OUT, gather, read, step
+from .nodes import DIVERGED, N_NOUT, N_OUT, gather, read, step
 
 
 @njit(cache=True, inline="always")

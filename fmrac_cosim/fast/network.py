@@ -13,20 +13,18 @@ import numpy as np
 
 from ..config.model import RunConfig
 from ..errors import SimulationError
-from ..fmi.native import FUNCTIONS, N_FUNCTIONS, fmu_table
-from ..master.system import System
-from . import nodes as nd_
-from .me import (
+from ..fmi.native import (
     FMI_ERROR,
+    FUNCTIONS,
     GET_REAL,
-    KERNEL_ERROR,
-    RS_SIZE,
-    S_EVENTS,
-    S_TE,
+    N_FUNCTIONS,
     SET_REAL,
     event_scratch,
-    new_state,
+    fmu_table,
 )
+from ..master.system import System
+from ..slaves.rk4 import RS_SIZE, S_EVENTS, S_TE, new_state
+from . import nodes as nd_
 from .plan import (
     FMRAC,
     KERNEL,
@@ -230,7 +228,7 @@ class Network:
         """Raise what the generic path raises for a failed step (``err``, ``code``)."""
         i, fn, status, t = int(self.err[0]), int(self.err[1]), int(self.err[2]), self.err[3]
         node = self.nodes[i]
-        if code == KERNEL_ERROR:
+        if code == nd_.KERNEL_ERROR:
             message = f"kernel of component {node.name!r} returned status {status} at t = {t:.9g} s"
             raise SimulationError(message, time=t)
         assert node.fmu is not None and node.fmu.instance is not None

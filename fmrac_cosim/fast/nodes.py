@@ -20,10 +20,21 @@ so one compiled loop serves any number of nodes of any kinds:
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
-from ..fmi.native import ccall, f64_view
+from ..fmi.native import (
+    DO_STEP,
+    FMI_ERROR,
+    GET_REAL,
+    OK,
+    SET_REAL,
+    ccall,
+    do_step,
+    f64_view,
+    get_reals,
+    set_reals,
+)
+from ..slaves.rk4 import S_FN, S_STATUS, me_advance
 from .control import (
     C_SIZE,
     F_SIZE,
@@ -35,8 +46,10 @@ from .control import (
     reference_outputs,
     signal_source_value,
 )
-from .me import DO_STEP, FMI_ERROR, GET_REAL, KERNEL_ERROR, OK, S_FN, S_STATUS, SET_REAL, me_advance
 from .plan import CS, FMRAC, KERNEL, ME, PD, RAC, REF, SIGNAL
+
+# the loop's own return codes, after the FMU steps' OK, TERMINATE (1) and FMI_ERROR
+DIVERGED, KERNEL_ERROR = 3, 4
 
 N_KIND, N_VER, N_FMU, N_ME, N_OUT, N_NOUT, N_IN, N_NIN, N_WS, N_PV, N_PY, N_OUT_TF = range(12)
 N_COLUMNS = 12
@@ -56,15 +69,6 @@ def _failed(err, i, fn, status) -> bool:  # noqa: ANN001
 
 
 @njit(cache=True, inline="always")
-def _reals(f, fn, version, vrs, values) -> int:  # noqa: ANN001
-    """fmi2SetReal/GetReal or fmi3SetFloat64/GetFloat64 (``fn``) of ``values`` at ``vrs``."""
-    n = vrs.size
-    if version == 2:
-        return ccall(f[fn], (f[0], vrs.ctypes.data, n, values.ctypes.data))
-    return ccall(f[fn], (f[0], vrs.ctypes.data, n, values.ctypes.data, n))
-
-
-@njit(cache=True, inline="always")
 def gather(i, net, bus, gat, err) -> int:  # noqa: ANN001
     """Node i's connected inputs from ``bus`` (set in the FMU, or written into the slave's u)."""
     nd = net[0]
@@ -78,7 +82,7 @@ def gather(i, net, bus, gat, err) -> int:  # noqa: ANN001
             v = bus[src[j]]
             values[j] = (v - offset[j]) / scale[j] if tf[j] != 0.0 else v
         f, vrs = net[3][nd[i, N_FMU]], gat[2][o : o + n]
-        status = _reals(f, SET_REAL, nd[i, N_VER], vrs, values[o : o + n])
+        status = set_reals(f, nd[i, N_VER], vrs, values[o : o + n])
         return FMI_ERROR if _failed(err, i, SET_REAL, status) else OK
     dst, r = gat[1], nd[i, N_PY]
     u = f64_view(net[9][r, P_U], net[9][r, P_NU])
@@ -104,16 +108,8 @@ def _step_me(i, net, t, h, err) -> int:  # noqa: ANN001
 def _step_cs(i, net, t, h, err) -> int:  # noqa: ANN001
     """doStep(t, h, noSetFMUStatePriorToCurrentPoint = true); FMI 3's flags are ignored, as
     the generic Co-Simulation slave ignores them."""
-    nd, info, info_t = net[0], net[8][0], net[8][1]
-    f = net[3][nd[i, N_FMU]]
-    one = np.int32(1)
-    if nd[i, N_VER] == 2:
-        status = ccall(f[DO_STEP], (f[0], t, h, one))
-    else:
-        info[:] = 0
-        flags = (info.ctypes.data, info[1:].ctypes.data, info[2:].ctypes.data)
-        last = info_t[3:].ctypes.data
-        status = ccall(f[DO_STEP], (f[0], t, h, one, flags[0], flags[1], flags[2], last))
+    nd = net[0]
+    status = do_step(net[3][nd[i, N_FMU]], nd[i, N_VER], t, h, net[8][0])
     return FMI_ERROR if _failed(err, i, DO_STEP, status) else OK
 
 
@@ -167,7 +163,7 @@ def read(i, net, busv, err) -> int:  # noqa: ANN001
     bus = busv[0]
     if nd[i, N_KIND] <= CS:  # an FMU (ME or CS)
         f, vrs = net[3][nd[i, N_FMU]], busv[2][o : o + n]
-        status = _reals(f, GET_REAL, nd[i, N_VER], vrs, bus[o : o + n])
+        status = get_reals(f, nd[i, N_VER], vrs, bus[o : o + n])
         if _failed(err, i, GET_REAL, status):
             return FMI_ERROR
         if nd[i, N_OUT_TF] != 0:

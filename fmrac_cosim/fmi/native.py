@@ -67,6 +67,9 @@ ENTER_EVENT, NEW_DISCRETE, ENTER_CONTINUOUS, DO_STEP = 9, 10, 11, 12
 _CS_FUNCTIONS = (SET_REAL, GET_REAL, DO_STEP)
 # a state array's first two slots record a failed call: its table index and its status
 FAILED_FN, FAILED_STATUS = 0, 1
+# what compiled FMU code returns: done, or a failed call (recorded); the protocol's TERMINATE
+# (slaves.base, 1) when the FMU asked to stop
+OK, FMI_ERROR = 0, 2
 # the event scratch in float64 words: event info (int32 flags, the next time in word 3), flags
 EVENT_WORDS = 5
 

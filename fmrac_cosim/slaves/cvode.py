@@ -14,7 +14,7 @@ from collections.abc import Callable
 
 from ..config.model import SolverConfig
 from ..errors import SimulationError
-from .me_model import MeModel
+from ..fmi.me_model import MeModel
 
 
 class _HeldInputs:

@@ -10,10 +10,10 @@ import numpy as np
 
 from ..config.model import SolverConfig
 from ..errors import SimulationError
+from ..fmi.me_model import MeModel
 from ..fmi.typed import TypedAccess
 from .fmu_common import FmuSlave
 from .integrators import Integrator, make_integrator
-from .me_model import MeModel
 
 
 class ModelExchangeSlave(FmuSlave):

@@ -7,7 +7,7 @@ from scipy.integrate import solve_ivp
 
 from ..config.model import SolverConfig
 from ..fmi.instance import real_buffer
-from .me_model import MeModel
+from ..fmi.me_model import MeModel
 
 
 class ScipyIntegrator:

@@ -1,17 +1,17 @@
-"""A Model Exchange FMU (FMI 2 or 3) integrated by RK4 through its C functions, compiled.
+"""RK4 with events for a Model Exchange FMU (FMI 2 or 3), compiled, over its C functions.
 
-:func:`me_advance` is :class:`fmrac_cosim.slaves.integrators.Rk4` call for call (RK4
-substeps, time events cut the step, state events bisected to the tolerance taking the right
-end point, ``completedIntegratorStep`` after each accepted step, the event iteration), for
-FMI 2 and FMI 3 alike: only completedIntegratorStep and the event update differ in their
-arguments (FMI 3's ``bool*`` flags are written into zeroed int32 slots and read as such).
+:func:`me_advance` integrates the FMU over one communication step with the inputs held: RK4
+substeps, time events cut the step, state events (an indicator changing sign) bisected to
+the event tolerance taking the right end point, ``completedIntegratorStep`` after each
+accepted step, and the event iteration where an event happened. FMI 2 and FMI 3 differ only
+in the event update's arguments (:mod:`fmrac_cosim.fmi.native`). The ME slave's ``rk4``
+integrator (:class:`Rk4`) and the fast path (``fast/nodes.py``) both run it.
 
-Arrays of one FMU: ``f`` its address table (:func:`~.native.fmu_table`), ``rs`` the state vector
-(``S_*``), ``w`` 9 rows of nx (states and work rows) and ``zw`` 3 rows of nz (indicators),
-both flat, and ``ev`` the shared scratch (event info as int32/float64, two int32 flags).
-The bool slots rely on a little-endian machine (x86-64, AArch64). Return codes ``OK``,
-``TERMINATE``, ``FMI_ERROR`` (``rs[S_FN]``: the function's table index, ``rs[S_STATUS]``: its
-status).
+Arrays of one FMU: ``f`` its address table (:func:`~fmrac_cosim.fmi.native.fmu_table`),
+``rs`` the state vector (``S_*``), ``w`` 9 rows of nx (states and work rows) and ``zw`` 3
+rows of nz (indicators), both flat, and ``ev`` the event scratch
+(:func:`~fmrac_cosim.fmi.native.event_scratch`). Return codes ``OK``, ``TERMINATE`` and
+``FMI_ERROR`` (``rs[S_FN]``: the failed function's table index, ``rs[S_STATUS]``: its status).
 """
 
 from __future__ import annotations
@@ -19,37 +19,50 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..fmi.native import ccall, unmanaged
+from ..fmi.me_model import MeModel
+from ..fmi.native import (
+    COMPLETED,
+    ENTER_CONTINUOUS,
+    ENTER_EVENT,
+    FAILED_FN,
+    FAILED_STATUS,
+    FMI_ERROR,
+    FUNCTIONS,
+    GET_DX,
+    GET_X,
+    GET_Z,
+    NEW_DISCRETE,
+    OK,
+    SET_TIME,
+    SET_X,
+    completed_step,
+    enter_continuous_mode,
+    enter_event_mode,
+    event_scratch,
+    failed,
+    fmu_table,
+    get_derivatives,
+    get_indicators,
+    get_states,
+    set_states,
+    set_time,
+    unmanaged,
+    update_discrete,
+)
+from .base import TERMINATE
 
-OK, TERMINATE, FMI_ERROR, DIVERGED, KERNEL_ERROR = 0, 1, 2, 3, 4
-SET_TIME, SET_X, GET_DX, GET_Z, GET_X, COMPLETED, SET_REAL, GET_REAL = 1, 2, 3, 4, 5, 6, 7, 8
-ENTER_EVENT, NEW_DISCRETE, ENTER_CONTINUOUS, DO_STEP = 9, 10, 11, 12
-# ``rs``: time event (nan: none), tolerance, substeps, needs completed step,
-# "FMU at the start point" flag, failed function, its status, event count
-S_TE, S_TOL, S_SUBSTEPS, S_COMPLETED, S_AT_X0, S_FN, S_STATUS, S_EVENTS = range(8)
+# ``rs``: failed function, its status, time event (nan: none), tolerance, substeps, needs
+# completed step, "FMU at the start point" flag, event count
+S_FN, S_STATUS = FAILED_FN, FAILED_STATUS
+S_TE, S_TOL, S_SUBSTEPS, S_COMPLETED, S_AT_X0, S_EVENTS = range(2, 8)
 RS_SIZE = 8
 
 
 def new_state(event_tolerance: float, substeps: int, needs_completed_step: bool) -> np.ndarray:
     """An ME FMU's ``rs`` before its first step: no time event, not at the start point."""
     rs = np.zeros(RS_SIZE)
-    rs[:4] = (np.nan, event_tolerance, substeps, float(needs_completed_step))
+    rs[S_TE : S_COMPLETED + 1] = (np.nan, event_tolerance, substeps, float(needs_completed_step))
     return rs
-
-
-def event_scratch() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``ev``: event info as int32 and as float64 (one buffer), and two int32 flags."""
-    info = np.zeros(4)
-    return info.view(np.int32), info, np.zeros(2, dtype=np.int32)
-
-
-@njit(cache=True)
-def fail(rs, fn, status) -> bool:  # noqa: ANN001
-    """Record a Discard/Error/Fatal status of function ``fn``; True if it is one."""
-    if status > 1:
-        rs[S_FN], rs[S_STATUS] = fn, status
-        return True
-    return False
 
 
 @njit(cache=True)
@@ -61,14 +74,12 @@ def _row(a, r, n):  # noqa: ANN001, ANN202
 @njit(cache=True)
 def _set_tx(f, rs, t, x) -> bool:  # noqa: ANN001
     """setTime(t), setContinuousStates(x); True on a failure."""
-    if fail(rs, SET_TIME, ccall(f[SET_TIME], (f[0], t))):
-        return True
-    return fail(rs, SET_X, ccall(f[SET_X], (f[0], x.ctypes.data, x.size)))
+    return failed(rs, SET_TIME, set_time(f, t)) or failed(rs, SET_X, set_states(f, x))
 
 
 @njit(cache=True)
 def _get_dx(f, rs, dx) -> bool:  # noqa: ANN001
-    return fail(rs, GET_DX, ccall(f[GET_DX], (f[0], dx.ctypes.data, dx.size)))
+    return failed(rs, GET_DX, get_derivatives(f, dx))
 
 
 @njit(cache=True)
@@ -92,8 +103,8 @@ def _rk4(f, rs, w, t, h) -> bool:  # noqa: ANN001
         xs[:] = x0
         return False
     # at the start point the FMU already holds (t, x0): only the derivatives are needed
-    failed = _get_dx(f, rs, k1) if rs[S_AT_X0] != 0.0 else _deriv(f, rs, t, x0, k1)
-    if failed:
+    failure = _get_dx(f, rs, k1) if rs[S_AT_X0] != 0.0 else _deriv(f, rs, t, x0, k1)
+    if failure:
         return True
     for i in range(x0.size):
         xs[i] = k1[i] * (0.5 * h) + x0[i]
@@ -114,6 +125,7 @@ def _rk4(f, rs, w, t, h) -> bool:  # noqa: ANN001
 
 @njit(cache=True)
 def _crossed(a, b) -> bool:  # noqa: ANN001
+    """True if any indicator changed sign (the FMI convention: z > 0 vs z <= 0)."""
     # plain loops: numba compiles them (no generators)
     for i in range(a.size):  # noqa: SIM110
         if (a[i] > 0.0) != (b[i] > 0.0):
@@ -123,7 +135,7 @@ def _crossed(a, b) -> bool:  # noqa: ANN001
 
 @njit(cache=True)
 def _indicators(f, rs, z) -> bool:  # noqa: ANN001
-    return z.size > 0 and fail(rs, GET_Z, ccall(f[GET_Z], (f[0], z.ctypes.data, z.size)))
+    return z.size > 0 and failed(rs, GET_Z, get_indicators(f, z))
 
 
 @njit(cache=True)
@@ -155,34 +167,22 @@ def _locate(f, rs, w, zw, t, t_right) -> tuple[float, bool]:  # noqa: ANN001
 
 
 @njit(cache=True)
-def _update_discrete(f, info, version) -> int:  # noqa: ANN001
-    """fmi2NewDiscreteStates / fmi3UpdateDiscreteStates into ``info`` (zeroed first)."""
-    info[:] = 0
-    if version == 2:
-        return ccall(f[NEW_DISCRETE], (f[0], info.ctypes.data))
-    # FMI 3: five bool* (one int32 slot each), then the double* (bytes 24..31)
-    needed, stop, nominals = info.ctypes.data, info[1:].ctypes.data, info[2:].ctypes.data
-    values, defined, t_next = info[3:].ctypes.data, info[4:].ctypes.data, info[6:].ctypes.data
-    return ccall(f[NEW_DISCRETE], (f[0], needed, stop, nominals, values, defined, t_next))
-
-
-@njit(cache=True)
 def event_iteration(f, rs, w, zw, ev, enter, version) -> int:  # noqa: ANN001
     """Event mode at the current time (MeModel.event_iteration); OK, TERMINATE or FMI_ERROR."""
-    c, info, info_t = f[0], ev[0], ev[1]
-    if enter and fail(rs, ENTER_EVENT, ccall(f[ENTER_EVENT], (c,))):
+    info, info_t = ev[0], ev[1]
+    if enter and failed(rs, ENTER_EVENT, enter_event_mode(f)):
         return FMI_ERROR
     while True:
-        if fail(rs, NEW_DISCRETE, _update_discrete(f, info, version)):
+        if failed(rs, NEW_DISCRETE, update_discrete(f, info, version)):
             return FMI_ERROR
         if info[0] == 0 or info[1] != 0:  # no new iteration needed, or terminate
             break
     terminate = info[1] != 0
     rs[S_TE] = info_t[3] if info[4] != 0 else np.nan
-    if fail(rs, ENTER_CONTINUOUS, ccall(f[ENTER_CONTINUOUS], (c,))):
+    if failed(rs, ENTER_CONTINUOUS, enter_continuous_mode(f)):
         return FMI_ERROR
     x = _row(w, 0, w.size // 9)
-    if x.size and fail(rs, GET_X, ccall(f[GET_X], (c, x.ctypes.data, x.size))):
+    if x.size and failed(rs, GET_X, get_states(f, x)):
         return FMI_ERROR
     if _indicators(f, rs, _row(zw, 0, zw.size // 3)):
         return FMI_ERROR
@@ -190,15 +190,8 @@ def event_iteration(f, rs, w, zw, ev, enter, version) -> int:  # noqa: ANN001
 
 
 @njit(cache=True)
-def _completed(f, rs, flags) -> int:  # noqa: ANN001
-    """completedIntegratorStep(noSetFMUStatePriorToCurrentPoint = true): (status) into flags."""
-    flags[:] = 0
-    return ccall(f[COMPLETED], (f[0], np.int32(1), flags.ctypes.data, flags[1:].ctypes.data))
-
-
-@njit(cache=True)
 def _substep(f, rs, w, zw, ev, t, t_end, version) -> tuple[float, int]:  # noqa: ANN001
-    """One accepted step from t towards t_end (Rk4._substep); (time reached, code)."""
+    """One accepted step from t towards t_end; (time reached, code)."""
     n, nz = w.size // 9, zw.size // 3
     x, xs, x_old = _row(w, 0, n), _row(w, 1, n), _row(w, 6, n)
     z, z_old = _row(zw, 0, nz), _row(zw, 1, nz)
@@ -215,14 +208,14 @@ def _substep(f, rs, w, zw, ev, t, t_end, version) -> tuple[float, int]:  # noqa:
         if _indicators(f, rs, z):
             return t_next, FMI_ERROR
         if _crossed(z_old, z):
-            t_next, failed = _locate(f, rs, w, zw, t, t_next)
-            if failed:
+            t_next, failure = _locate(f, rs, w, zw, t, t_next)
+            if failure:
                 return t_next, FMI_ERROR
             state_event = True
     step_event = False
     if rs[S_COMPLETED] != 0.0:
         flags = ev[2]
-        if fail(rs, COMPLETED, _completed(f, rs, flags)):
+        if failed(rs, COMPLETED, completed_step(f, flags)):
             return t_next, FMI_ERROR
         if flags[1] != 0:
             return t_next, TERMINATE
@@ -237,7 +230,7 @@ def _substep(f, rs, w, zw, ev, t, t_end, version) -> tuple[float, int]:  # noqa:
 
 @njit(cache=True)
 def me_advance(f, rs, w, zw, ev, t0, t1, version) -> int:  # noqa: ANN001
-    """Integrate the FMU from t0 to t1 with the inputs held (Rk4.advance)."""
+    """Integrate the FMU from t0 to t1 with the inputs held."""
     n, t = int(rs[S_SUBSTEPS]), t0
     for i in range(1, n + 1):
         t_end = t1 if i == n else t0 + (t1 - t0) * i / n
@@ -249,9 +242,47 @@ def me_advance(f, rs, w, zw, ev, t0, t1, version) -> int:  # noqa: ANN001
 
 
 @njit(cache=True)
-def robot_advance(f, rs, w, zw, ev, t0, t1, version) -> int:  # noqa: ANN001
-    """:func:`me_advance` with ``w`` (9, nx) and ``zw`` (3, nz): the compiled integrator of the
-    generic path (slaves.compiled_rk4), FMI 2 or 3."""
+def _advance_rows(f, rs, w, zw, ev, t0, t1, version) -> int:  # noqa: ANN001
+    """:func:`me_advance` on :class:`Rk4`'s arrays (``w`` (9, nx), ``zw`` (3, nz)), borrowed."""
     u = unmanaged
     w, zw, ev = u(w).reshape(w.size), u(zw).reshape(zw.size), (u(ev[0]), u(ev[1]), u(ev[2]))
     return me_advance(u(f), u(rs), w, zw, ev, t0, t1, version)
+
+
+class Rk4:
+    """The ME slave's ``rk4`` integrator: :func:`me_advance` on arrays of its own.
+
+    The model's states, indicators and next time event live in these arrays (rows 0 of
+    ``w``/``zw``, ``rs[S_TE]``), so the model's own calls (event iterations between steps)
+    and the compiled code see the same values and nothing is copied per step.
+    """
+
+    def __init__(self, model: MeModel, substeps: int, event_tolerance: float) -> None:
+        inst = model.instance
+        self.model, self.substeps, self.tol = model, substeps, event_tolerance
+        self.table, self.version = fmu_table(inst), inst.fmi_version
+        self.rs = new_state(event_tolerance, substeps, model.needs_completed_step)
+        self.w, self.zw, self.ev = np.zeros((9, model.nx)), np.zeros((3, model.nz)), event_scratch()
+        model.share(self.w[0], self.zw[0], self.rs[S_TE : S_TE + 1])
+
+    @property
+    def n_events(self) -> int:
+        """Event iterations run (time, state and step events)."""
+        return int(self.rs[S_EVENTS])
+
+    @property
+    def description(self) -> dict[str, object]:
+        return {"method": "rk4", "substeps": self.substeps, "event_tolerance": self.tol}
+
+    def advance(self, t0: float, t1: float) -> bool:
+        """Integrate from t0 to t1; True if the FMU asked to terminate; a failed call raises."""
+        code = _advance_rows(self.table, self.rs, self.w, self.zw, self.ev, t0, t1, self.version)
+        self.model.instance.time = t1
+        if code == FMI_ERROR:
+            self.raise_failure()
+        return code == TERMINATE
+
+    def raise_failure(self) -> None:
+        """Raise the FmuCallError of the failed call ``rs`` records."""
+        fn, status = int(self.rs[S_FN]), int(self.rs[S_STATUS])
+        self.model.instance.check(status, FUNCTIONS[self.version][fn - 1])

@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 import ctypes
+import math
 
 import numpy as np
 
-from ..fmi.instance import FmuInstance, real_buffer
+from .instance import FmuInstance, real_buffer
 
 
 class MeModel:
     """Continuous-time view of an ME instance: states, derivatives, indicators, events.
 
-    ``x``/``x_c`` hold the states as the integrator last set or read them. Every call's
-    status is checked; a failure names the function and the time.
+    ``x``/``x_c`` hold the states as the integrator last set or read them, ``z``/``z_c`` the
+    indicators. Every call's status is checked; a failure names the function and the time.
     """
 
     def __init__(self, instance: FmuInstance) -> None:
@@ -26,8 +27,26 @@ class MeModel:
         self.needs_completed_step = not getattr(
             md.modelExchange, "completedIntegratorStepNotNeeded", False
         )
-        self.next_time_event: float | None = None
+        self._time_event = np.full(1, np.nan)  # the next time event (nan: none)
         self._bind(instance)
+
+    @property
+    def next_time_event(self) -> float | None:
+        t = float(self._time_event[0])
+        return None if math.isnan(t) else t
+
+    @next_time_event.setter
+    def next_time_event(self, t: float | None) -> None:
+        self._time_event[0] = np.nan if t is None else t
+
+    def share(self, x: np.ndarray, z: np.ndarray, time_event: np.ndarray) -> None:
+        """Keep the states, indicators and next time event (1 element, nan: none) in these
+        arrays from now on (an integrator's, whose compiled code works on them); the current
+        values are copied into them."""
+        x[:], z[:], time_event[:] = self.x, self.z, self._time_event
+        self.x_c, self.x = _alias(x)
+        self.z_c, self.z = _alias(z)
+        self._time_event = time_event
 
     def _bind(self, inst: FmuInstance) -> None:
         v = inst.fmi_version
@@ -57,12 +76,6 @@ class MeModel:
     def derivatives(self, t: float, x_c: ctypes.Array, dx_c: ctypes.Array) -> None:
         """dx = f(t, x) with the inputs as currently set."""
         self._at_trial_point(t, x_c, self._get_dx, dx_c, self.nx, "dx")
-
-    def derivatives_here(self, dx_c: ctypes.Array) -> None:
-        """dx at the point last set with ``set_point`` (saves two calls)."""
-        status = self._get_dx(self._c, dx_c, self.nx)
-        if status > 1:
-            self.instance.check(status, self.function_names["dx"])
 
     def set_point(self, t: float, x_c: ctypes.Array) -> None:
         """Move the FMU to (t, x) and make it the current point."""
@@ -132,3 +145,10 @@ class MeModel:
         self.read_states()
         self.indicators()
         return terminate
+
+
+def _alias(row: np.ndarray) -> tuple[ctypes.Array, np.ndarray]:
+    """A ctypes double array over ``row``'s memory, and ``row`` itself."""
+    if not row.size:  # ctypes has no empty arrays (as real_buffer)
+        return (ctypes.c_double * 1)(), row
+    return (ctypes.c_double * row.size).from_buffer(row), row
