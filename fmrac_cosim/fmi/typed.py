@@ -1,9 +1,10 @@
-"""Exchanging non-Float64 variables (Float32, integers, Boolean, FMI 3 array elements) as floats.
+"""Exchanging an FMU's variables as float64 vectors, through the library's raw functions.
 
-The master's signals are float64 vectors. A set of handles whose variables are all Real/Float64
-uses the fast path of ``FmuSlave``; any other mix goes through a ``TypedAccess``, built once per
-handle set: one ctypes buffer and one raw get/set function per FMI type, values converted to
-and from float64 (integers up to 2**53 and Booleans exactly; a Boolean input is true if != 0).
+The master's signals are float64 vectors. A set of variables that are all Real (FMI 2) /
+Float64 (FMI 3) scalars takes a ``RealAccess``: one buffer, one raw get/set call. Any other mix
+(Float32, integers, Boolean, FMI 3 array elements) goes through a ``TypedAccess``, built once
+per set: one ctypes buffer and one raw get/set function per FMI type, values converted to and
+from float64 (integers up to 2**53 and Booleans exactly; a Boolean input is true if != 0).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from typing import Any
 import numpy as np
 from fmpy import fmi2, fmi3
 
-from .instance import FUNCTION_TYPES, FmuInstance, size_args, vr_buffer
+from .instance import FUNCTION_TYPES, FmuInstance, real_buffer, size_args, vr_buffer
 
 _CTYPES: dict[int, dict[str, Any]] = {
     2: {"Real": fmi2.fmi2Real, "Integer": fmi2.fmi2Integer, "Enumeration": fmi2.fmi2Integer,
@@ -28,9 +29,41 @@ _CTYPES: dict[int, dict[str, Any]] = {
 }  # fmt: skip
 
 
+REAL_TYPE = {2: "Real", 3: "Float64"}  # the type of a RealAccess
+
+
 def exchangeable(fmi_version: int, type_name: str) -> bool:
     """Whether variables of ``type_name`` can be connected (every type but String/Binary)."""
     return type_name in _CTYPES[fmi_version]
+
+
+def real_scalars(fmi_version: int, variables: Sequence[Any]) -> bool:
+    """Whether every variable (a model description's, or an array element: ``.element``) is a
+    Real/Float64 scalar, the variables a :class:`RealAccess` takes."""
+    return all(v.type == REAL_TYPE[fmi_version] and not hasattr(v, "element") for v in variables)
+
+
+class RealAccess:
+    """Get/set a fixed list of Real/Float64 scalars: one raw get/set call on one buffer."""
+
+    def __init__(self, instance: FmuInstance, vrs: Sequence[int]) -> None:
+        version, n = instance.fmi_version, len(vrs)
+        self.instance = instance
+        self._buffer, self._values = real_buffer(n)
+        self._args = (instance.component, vr_buffer(list(vrs)), n, self._buffer)
+        self._args += size_args(version, n)
+        self._get_name, self._set_name = (
+            f"fmi{version}{f}{REAL_TYPE[version]}" for f in ("Get", "Set")
+        )
+        self._get, self._set = instance.raw(self._get_name), instance.raw(self._set_name)
+
+    def get(self) -> np.ndarray:
+        self.instance.check(self._get(*self._args), self._get_name)
+        return self._values.copy()
+
+    def set(self, values: np.ndarray) -> None:
+        self._values[:] = values
+        self.instance.check(self._set(*self._args), self._set_name)
 
 
 @dataclass

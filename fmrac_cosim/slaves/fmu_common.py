@@ -9,23 +9,22 @@ from typing import Any
 import numpy as np
 
 from ..fmi.archive import FmuArchive, open_fmu
-from ..fmi.instance import FmuInstance, Kind, real_buffer, size_args, vr_buffer
-from ..fmi.typed import TypedAccess, exchangeable
+from ..fmi.instance import FmuInstance, Kind
+from ..fmi.typed import RealAccess, TypedAccess, exchangeable, real_scalars
 from .base import Slave, Variable
 from .fmu_arrays import array_elements
 
 _REAL_TYPES = ("Real", "Float64", "Float32")
-_FAST_TYPE = {2: "Real", 3: "Float64"}  # the type of the raw-ctypes fast path
-_Access = tuple[np.ndarray, tuple] | TypedAccess  # (value view, raw get/set arguments)
+_Access = RealAccess | TypedAccess
 
 
 class FmuSlave(Slave):
     """Base of the FMU slaves: owns the archive and the instance, maps names to handles.
 
     A handle is the variable's index in the model description's variable list. Every type but
-    String can be exchanged through handles: a handle set of Real/Float64 variables only takes
-    the fast raw-ctypes path, any other mix a ``TypedAccess`` (converted to and from float64).
-    Strings are set through ``set_parameter`` (start values, events) only.
+    String can be exchanged through handles: a handle set of Real/Float64 scalars only takes a
+    ``RealAccess``, any other mix a ``TypedAccess`` (converted to and from float64). Strings
+    are set through ``set_parameter`` (start values, events) only.
     """
 
     kind: Kind = "model_exchange"
@@ -44,8 +43,8 @@ class FmuSlave(Slave):
         self._md_vars = variables + array_elements(variables)  # arrays: then their elements
         self._index = {v.name: i for i, v in enumerate(self._md_vars)}
         self._pending: dict[str, Any] = dict(start_values or {})
-        # per handle set: (value view, raw get/set arguments) for Real/Float64 variables only,
-        # else a TypedAccess; by content, and by identity (the master's arrays) for the hot path
+        # per handle set: its RealAccess or TypedAccess, by content, and by identity (the
+        # master's arrays) for the hot path
         self._access: dict[bytes, _Access] = {}
         self._hot: dict[int, tuple[np.ndarray, _Access]] = {}
         self._initialized = False
@@ -57,7 +56,6 @@ class FmuSlave(Slave):
         assert self.instance is not None
         self.instance.instantiate()
         self._apply_start_values()
-        self._bind_real_access()
 
     # -- names ----------------------------------------------------------------------------------
     @property
@@ -98,19 +96,10 @@ class FmuSlave(Slave):
         self._pending.clear()
 
     def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
-        access = self._hot_call(handles)
-        if isinstance(access, TypedAccess):  # not all Real/Float64: the typed path
-            access.set(values)
-            return
-        access[0][:] = values
-        self.instance.check(self._set_real(*access[1]), self._set_real_name)
+        self._hot_call(handles).set(values)
 
     def get_outputs(self, handles: np.ndarray) -> np.ndarray:
-        access = self._hot_call(handles)
-        if isinstance(access, TypedAccess):
-            return access.get()
-        self.instance.check(self._get_real(*access[1]), self._get_real_name)
-        return access[0].copy()
+        return self._hot_call(handles).get()
 
     def _hot_call(self, handles: np.ndarray) -> _Access:
         """The access for ``handles``, cached by identity: the master passes the same handle
@@ -127,15 +116,11 @@ class FmuSlave(Slave):
         cached = self._access.get(key)
         if cached is None:
             variables = [self._md_vars[int(h)] for h in handles]
-            version = self.archive.fmi_version
-            fast = _FAST_TYPE[version]
-            if any(v.type != fast or hasattr(v, "element") for v in variables):
-                cached = self._typed(variables)
+            if real_scalars(self.archive.fmi_version, variables):
+                assert self.instance is not None
+                cached = RealAccess(self.instance, [v.valueReference for v in variables])
             else:
-                n = len(variables)
-                buf, view = real_buffer(n)
-                vrs = vr_buffer([v.valueReference for v in variables])
-                cached = (view, (self._component, vrs, n, buf, *size_args(version, n)))
+                cached = self._typed(variables)
             self._access[key] = cached
         return cached
 
@@ -156,16 +141,6 @@ class FmuSlave(Slave):
             self._typed([variable]).set(np.array([float(value)]))  # type: ignore[arg-type]
         else:
             self.instance.set_value(variable.type, variable.valueReference, value)
-
-    def _bind_real_access(self) -> None:
-        """Bind the raw get/set functions for Real values (after instantiation)."""
-        assert self.instance is not None
-        v = self.instance.fmi_version
-        self._component = self.instance.component
-        self._get_real_name = f"fmi{v}Get{_FAST_TYPE[v]}"
-        self._set_real_name = f"fmi{v}Set{_FAST_TYPE[v]}"
-        self._get_real = self.instance.raw(self._get_real_name)
-        self._set_real = self.instance.raw(self._set_real_name)
 
     # -- cleanup --------------------------------------------------------------------------------
     def end_simulation(self) -> None:
