@@ -17,6 +17,7 @@ PACKAGE = Path(__file__).resolve().parent
 SOURCES = (
     *sorted((PACKAGE / "fast").glob("*.py")),
     PACKAGE / "fmi" / "native.py",
+    PACKAGE / "fmi" / "compiled.py",
     PACKAGE / "slaves" / "rk4.py",
 )
 STAMP = PACKAGE / "__pycache__" / "numba_sources.sha256"

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import os
 import re
-import shutil
 import signal
 import subprocess
 import sys
@@ -25,7 +24,6 @@ from fmpy.util import read_csv
 
 pytest.importorskip("numba")
 
-from fmrac_cosim.build import build_fmu  # noqa: E402
 from fmrac_cosim.config.loader import config_from_dict, load_config, read_document  # noqa: E402
 from fmrac_cosim.config.model import RunConfig  # noqa: E402
 from fmrac_cosim.fast import FastPathUnsupported, run_fast  # noqa: E402
@@ -105,36 +103,6 @@ def test_coupling_algorithms(tmp_path: Path, algorithm: dict) -> None:
     assert fast.outcome.ok
     meta = Path(fast.metadata).read_text()
     assert f"type: {algorithm['type']}" in meta and "path: fast" in meta
-
-
-@pytest.fixture(scope="module")
-def robot_cs(tmp_path_factory: pytest.TempPathFactory) -> Callable[[int], Path]:
-    """The robot model built with Co-Simulation too (plant_models/common/cosim.h, 1 substep)."""
-    out = tmp_path_factory.mktemp("robot_cs")
-
-    def build(version: int) -> Path:
-        model = out / f"v{version}" / "TwoLinkRobot"
-        shutil.copytree(ROOT / "plant_models" / "TwoLinkRobot", model)
-        config_h = model / "config.h"
-        identifier = '#define MODEL_IDENTIFIER "TwoLinkRobot"'
-        extra = "\n#define HAS_CO_SIMULATION 1\n#define CS_SUBSTEPS 1"
-        config_h.write_text(config_h.read_text().replace(identifier, identifier + extra))
-        xml = model / f"FMI{version}" / "modelDescription.xml"
-        text = xml.read_text()
-        closed = "</ModelExchange>" in text  # FMI 2: with source files; FMI 3: empty
-        pattern = r"<ModelExchange.*?</ModelExchange>" if closed else r"<ModelExchange[^>]*/>"
-        me = re.search(pattern, text, re.S)
-        assert me is not None
-        cs = (
-            me.group(0)
-            .replace("ModelExchange", "CoSimulation")
-            .replace('completedIntegratorStepNotNeeded="true"', "")
-            .replace('needsCompletedIntegratorStep="false"', "")
-        )
-        xml.write_text(text.replace(me.group(0), me.group(0) + "\n  " + cs))
-        return build_fmu(model, version, out / f"v{version}")
-
-    return build
 
 
 @pytest.mark.parametrize("version", [2, 3])

@@ -187,6 +187,12 @@ def failed(record: np.ndarray, fn: int, status: int) -> bool:
     return False
 
 
+def raise_recorded(instance: Any, record: np.ndarray) -> None:
+    """Raise the FmuCallError of the failed call ``record`` holds (:func:`failed`)."""
+    function = FUNCTIONS[instance.fmi_version][int(record[FAILED_FN]) - 1]
+    instance.check(int(record[FAILED_STATUS]), function)
+
+
 # -- the calls ----------------------------------------------------------------------------------
 @njit(cache=True)
 def set_time(f: np.ndarray, t: float) -> int:

@@ -1,7 +1,9 @@
-"""What Model Exchange and Co-Simulation FMU slaves share: variables, handles, typed values."""
+"""What Model Exchange and Co-Simulation FMU slaves share: variables, handles, typed values,
+the frame of their compiled form."""
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -10,12 +12,14 @@ import numpy as np
 
 from ..fmi.archive import FmuArchive, open_fmu
 from ..fmi.instance import FmuInstance, Kind
-from ..fmi.typed import RealAccess, TypedAccess, exchangeable, real_scalars
-from .base import Slave, Variable
+from ..fmi.native import FAILED_FN, FMI_ERROR, GET_REAL, SET_REAL, raise_recorded
+from ..fmi.typed import REAL_TYPE, RealAccess, TypedAccess, exchangeable, real_scalars
+from .base import CompiledForm, Slave, Variable
 from .fmu_arrays import array_elements
 
 _REAL_TYPES = ("Real", "Float64", "Float32")
 _Access = RealAccess | TypedAccess
+KernelParts = tuple[int, np.ndarray, np.ndarray]  # kernel address, state, context
 
 
 class FmuSlave(Slave):
@@ -49,6 +53,7 @@ class FmuSlave(Slave):
         self._hot: dict[int, tuple[np.ndarray, _Access]] = {}
         self._initialized = False
         self.start_time = self.stop_time = 0.0
+        self._kernel_state: np.ndarray | None = None  # every compiled form's ``s`` (one array)
 
     def setup(self, start_time: float, stop_time: float) -> None:
         """Instantiate and apply the start values (ME and CS alike)."""
@@ -141,6 +146,51 @@ class FmuSlave(Slave):
             self._typed([variable]).set(np.array([float(value)]))  # type: ignore[arg-type]
         else:
             self.instance.set_value(variable.type, variable.valueReference, value)
+
+    # -- compiled form --------------------------------------------------------------------------
+    def compiled_form(self, inputs: np.ndarray, outputs: np.ndarray) -> CompiledForm | str:
+        """The step as a kernel of :mod:`fmrac_cosim.fmi.compiled` (Real/Float64 scalars only)."""
+        input_vrs, output_vrs = (self._real_value_references(h) for h in (inputs, outputs))
+        if isinstance(input_vrs, str):
+            return input_vrs
+        if isinstance(output_vrs, str):
+            return output_vrs
+        kernel = self._kernel(input_vrs, output_vrs)
+        if isinstance(kernel, str):
+            return kernel
+        address, self._kernel_state, ctx = kernel
+        n_in, n_out = len(inputs), len(outputs)
+        u, y, u_index, y_index = np.zeros(n_in), np.zeros(n_out), np.arange(n_in), np.arange(n_out)
+        return CompiledForm(address, u, y, self._kernel_state, ctx, u_index, y_index)
+
+    @abstractmethod
+    def _kernel(self, inputs: list[int], outputs: list[int]) -> KernelParts | str:
+        """The kernel for these value references, its state and context; or why there is none."""
+
+    def _real_value_references(self, handles: np.ndarray) -> list[int] | str:
+        """The value references of ``handles``, or why a compiled form cannot exchange them."""
+        variables = [self._md_vars[int(h)] for h in handles]
+        version = self.archive.fmi_version
+        for v in variables:
+            if not real_scalars(version, [v]):
+                problem = f"{v.name!r} is not a {REAL_TYPE[version]} scalar"
+                return f"component {self.name!r}: {problem} (a compiled form exchanges only those)"
+        return [v.valueReference for v in variables]
+
+    def compiled_failure(self, status: int, t: float, dt: float) -> None:
+        """The FmuCallError of a failed call, at the FMU's time as ``do_step`` has it there."""
+        record = self._kernel_state
+        if status == FMI_ERROR and record is not None:
+            assert self.instance is not None
+            fn = int(record[FAILED_FN])
+            after = fn == GET_REAL or (self.kind == "model_exchange" and fn != SET_REAL)
+            self.instance.time = t + dt if after else t
+            raise_recorded(self.instance, record)
+        super().compiled_failure(status, t, dt)
+
+    def compiled_advanced(self, t: float) -> None:
+        assert self.instance is not None
+        self.instance.time = t
 
     # -- cleanup --------------------------------------------------------------------------------
     def end_simulation(self) -> None:

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from .fmu_common import FmuSlave
+import numpy as np
+
+from ..fmi.native import EVENT_WORDS, FAILED_STATUS
+from .fmu_common import FmuSlave, KernelParts
 
 
 class CoSimulationSlave(FmuSlave):
@@ -15,10 +18,20 @@ class CoSimulationSlave(FmuSlave):
         assert self.instance is not None
         self.instance.enter_initialization(self.start_time, self.stop_time, None)
         self.instance.exit_initialization()
+        # the compiled forms' state (the failed call) and FMI 3 doStep's out-flags
+        self._failed_call, self._scratch = np.zeros(FAILED_STATUS + 1), np.zeros(EVENT_WORDS)
 
     def do_step(self, t: float, dt: float) -> None:
         assert self.instance is not None
         self.instance.do_step(t, dt)
+
+    def _kernel(self, inputs: list[int], outputs: list[int]) -> KernelParts | str:
+        """:data:`~fmrac_cosim.fmi.compiled.cs_kernel`; its state records a failed call."""
+        from ..fmi.compiled import context, cs_kernel
+
+        assert self.instance is not None
+        ctx = context(self.instance, inputs, outputs, self._scratch)
+        return cs_kernel.address, self._failed_call, ctx
 
     @property
     def description(self) -> dict[str, object]:

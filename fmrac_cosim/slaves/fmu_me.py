@@ -12,7 +12,8 @@ from ..config.model import SolverConfig
 from ..errors import SimulationError
 from ..fmi.me_model import MeModel
 from ..fmi.typed import TypedAccess
-from .fmu_common import FmuSlave
+from .base import TERMINATE
+from .fmu_common import FmuSlave, KernelParts
 from .integrators import Integrator, make_integrator
 
 
@@ -85,9 +86,31 @@ class ModelExchangeSlave(FmuSlave):
     def do_step(self, t: float, dt: float) -> None:
         assert self.integrator is not None
         if self.integrator.advance(t, t + dt):
-            t_stop = self.instance.time
-            message = f"FMU {self.name!r} asked to terminate the simulation at t = {t_stop:.9g} s"
-            raise SimulationError(message, time=t_stop)
+            self._raise_terminated()
+
+    def _raise_terminated(self) -> None:
+        assert self.instance is not None
+        t_stop = self.instance.time
+        message = f"FMU {self.name!r} asked to terminate the simulation at t = {t_stop:.9g} s"
+        raise SimulationError(message, time=t_stop)
+
+    # -- compiled form --------------------------------------------------------------------------
+    def _kernel(self, inputs: list[int], outputs: list[int]) -> KernelParts | str:
+        """:data:`~.rk4.me_kernel` on the rk4 integrator's arrays."""
+        if self.solver.method != "rk4":
+            return f"component {self.name!r}: solver {self.solver.method!r} has no compiled form"
+        from .rk4 import Rk4, me_kernel
+
+        rk4 = self.integrator
+        assert isinstance(rk4, Rk4), "compiled_form before start_simulation"
+        return me_kernel.address, rk4.rs, rk4.context(inputs, outputs)
+
+    def compiled_failure(self, status: int, t: float, dt: float) -> None:
+        if status == TERMINATE:
+            assert self.instance is not None
+            self.instance.time = t + dt
+            self._raise_terminated()
+        super().compiled_failure(status, t, dt)
 
     @property
     def description(self) -> dict[str, object]:

@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..config.model import VariableMap
-from .base import Slave, Variable
+from .base import CompiledForm, Slave, Variable
 
 
 class MappedSlave(Slave):
@@ -108,6 +108,25 @@ class MappedSlave(Slave):
 
     def end_simulation(self) -> None:
         self.inner.end_simulation()
+
+    # -- compiled form --------------------------------------------------------------------------
+    def compiled_form(self, inputs: np.ndarray, outputs: np.ndarray) -> CompiledForm | str:
+        """The inner slave's form, with the map's transforms of these handles."""
+        form = self.inner.compiled_form(inputs, outputs)
+        if isinstance(form, str):
+            return form
+        t_in, t_out = self._transform(inputs), self._transform(outputs)
+        in_scale, in_offset = t_in if t_in is not None else (None, None)
+        out_scale, out_offset = t_out if t_out is not None else (None, None)
+        return dataclasses.replace(
+            form, in_scale=in_scale, in_offset=in_offset, out_scale=out_scale, out_offset=out_offset
+        )
+
+    def compiled_failure(self, status: int, t: float, dt: float) -> None:
+        self.inner.compiled_failure(status, t, dt)
+
+    def compiled_advanced(self, t: float) -> None:
+        self.inner.compiled_advanced(t)
 
     @property
     def description(self) -> dict[str, object]:

@@ -5,7 +5,8 @@ substeps, time events cut the step, state events (an indicator changing sign) bi
 the event tolerance taking the right end point, ``completedIntegratorStep`` after each
 accepted step, and the event iteration where an event happened. FMI 2 and FMI 3 differ only
 in the event update's arguments (:mod:`fmrac_cosim.fmi.native`). The ME slave's ``rk4``
-integrator (:class:`Rk4`) and the fast path (``fast/nodes.py``) both run it.
+integrator (:class:`Rk4`), its compiled form (:data:`me_kernel`) and the fast path
+(``fast/nodes.py``) all run it.
 
 Arrays of one FMU: ``f`` its address table (:func:`~fmrac_cosim.fmi.native.fmu_table`),
 ``rs`` the state vector (``S_*``), ``w`` 9 rows of nx (states and work rows) and ``zw`` 3
@@ -16,18 +17,30 @@ rows of nz (indicators), both flat, and ``ev`` the event scratch
 
 from __future__ import annotations
 
-import numpy as np
-from numba import njit
+from collections.abc import Sequence
 
+import numpy as np
+from numba import carray, cfunc, njit
+
+from ..fmi.compiled import (
+    FMU_KERNEL_SIGNATURE,
+    X_INTEGRATOR,
+    X_VERSION,
+    context,
+    context_at,
+    event_buffers,
+    get_outputs,
+    set_inputs,
+)
 from ..fmi.me_model import MeModel
 from ..fmi.native import (
     COMPLETED,
     ENTER_CONTINUOUS,
     ENTER_EVENT,
+    EVENT_WORDS,
     FAILED_FN,
     FAILED_STATUS,
     FMI_ERROR,
-    FUNCTIONS,
     GET_DX,
     GET_X,
     GET_Z,
@@ -35,15 +48,18 @@ from ..fmi.native import (
     OK,
     SET_TIME,
     SET_X,
+    TABLE_SIZE,
     completed_step,
     enter_continuous_mode,
     enter_event_mode,
-    event_scratch,
+    event_views,
+    f64_view,
     failed,
     fmu_table,
     get_derivatives,
     get_indicators,
     get_states,
+    raise_recorded,
     set_states,
     set_time,
     unmanaged,
@@ -56,6 +72,8 @@ from .base import TERMINATE
 S_FN, S_STATUS = FAILED_FN, FAILED_STATUS
 S_TE, S_TOL, S_SUBSTEPS, S_COMPLETED, S_AT_X0, S_EVENTS = range(2, 8)
 RS_SIZE = 8
+# the kernel context's integrator words (fmi.compiled): addresses and sizes of w and zw
+X_W, X_NX, X_ZW, X_NZ = range(X_INTEGRATOR, X_INTEGRATOR + 4)
 
 
 def new_state(event_tolerance: float, substeps: int, needs_completed_step: bool) -> np.ndarray:
@@ -249,6 +267,21 @@ def _advance_rows(f, rs, w, zw, ev, t0, t1, version) -> int:  # noqa: ANN001
     return me_advance(u(f), u(rs), w, zw, ev, t0, t1, version)
 
 
+@cfunc(FMU_KERNEL_SIGNATURE, cache=True)
+def me_kernel(t, dt, u, y, s, p):  # noqa: ANN001, ANN201
+    """A Model Exchange FMU's step (:mod:`fmrac_cosim.fmi.compiled`): inputs, :func:`me_advance`
+    on its :class:`Rk4`'s arrays (``s``: ``rs``), outputs."""
+    ctx, rs = context_at(p), carray(s, RS_SIZE)
+    if set_inputs(ctx, u, rs):
+        return FMI_ERROR
+    w, zw = f64_view(ctx[X_W], 9 * ctx[X_NX]), f64_view(ctx[X_ZW], 3 * ctx[X_NZ])
+    ev = event_buffers(ctx)
+    code = me_advance(ctx[:TABLE_SIZE], rs, w, zw, ev, t, t + dt, ctx[X_VERSION])
+    if code != OK:
+        return code
+    return FMI_ERROR if get_outputs(ctx, y, rs) else OK
+
+
 class Rk4:
     """The ME slave's ``rk4`` integrator: :func:`me_advance` on arrays of its own.
 
@@ -262,7 +295,9 @@ class Rk4:
         self.model, self.substeps, self.tol = model, substeps, event_tolerance
         self.table, self.version = fmu_table(inst), inst.fmi_version
         self.rs = new_state(event_tolerance, substeps, model.needs_completed_step)
-        self.w, self.zw, self.ev = np.zeros((9, model.nx)), np.zeros((3, model.nz)), event_scratch()
+        self.w, self.zw = np.zeros((9, model.nx)), np.zeros((3, model.nz))
+        self.scratch = np.zeros(EVENT_WORDS)
+        self.ev = event_views(self.scratch)
         model.share(self.w[0], self.zw[0], self.rs[S_TE : S_TE + 1])
 
     @property
@@ -279,10 +314,10 @@ class Rk4:
         code = _advance_rows(self.table, self.rs, self.w, self.zw, self.ev, t0, t1, self.version)
         self.model.instance.time = t1
         if code == FMI_ERROR:
-            self.raise_failure()
+            raise_recorded(self.model.instance, self.rs)
         return code == TERMINATE
 
-    def raise_failure(self) -> None:
-        """Raise the FmuCallError of the failed call ``rs`` records."""
-        fn, status = int(self.rs[S_FN]), int(self.rs[S_STATUS])
-        self.model.instance.check(status, FUNCTIONS[self.version][fn - 1])
+    def context(self, inputs: Sequence[int], outputs: Sequence[int]) -> np.ndarray:
+        """The :data:`me_kernel` context for these input and output value references."""
+        arrays = (self.w.ctypes.data, self.model.nx, self.zw.ctypes.data, self.model.nz)
+        return context(self.model.instance, inputs, outputs, self.scratch, arrays)
