@@ -200,23 +200,29 @@ def set_time(f: np.ndarray, t: float) -> int:
 
 
 @njit(cache=True)
+def _vector(f: np.ndarray, fn: int, v: np.ndarray) -> int:
+    """``fn(component, double *v, size_t n)``: the state, derivative and indicator calls."""
+    return ccall(f[fn], (f[0], v.ctypes.data, v.size))
+
+
+@njit(cache=True)
 def set_states(f: np.ndarray, x: np.ndarray) -> int:
-    return ccall(f[SET_X], (f[0], x.ctypes.data, x.size))
+    return _vector(f, SET_X, x)
 
 
 @njit(cache=True)
 def get_states(f: np.ndarray, x: np.ndarray) -> int:
-    return ccall(f[GET_X], (f[0], x.ctypes.data, x.size))
+    return _vector(f, GET_X, x)
 
 
 @njit(cache=True)
 def get_derivatives(f: np.ndarray, dx: np.ndarray) -> int:
-    return ccall(f[GET_DX], (f[0], dx.ctypes.data, dx.size))
+    return _vector(f, GET_DX, dx)
 
 
 @njit(cache=True)
 def get_indicators(f: np.ndarray, z: np.ndarray) -> int:
-    return ccall(f[GET_Z], (f[0], z.ctypes.data, z.size))
+    return _vector(f, GET_Z, z)
 
 
 @njit(cache=True)
