@@ -142,6 +142,7 @@ class RunReport:
     metadata: Path | None
     path: str = "generic"  # how the system was advanced: "generic" or "fast" (compiled)
     fast_path_reason: str = ""  # why an ``auto`` run was not compiled
+    n_events: int = 0  # event iterations the FMUs' integrators ran
 
 
 def run_config(
@@ -185,8 +186,9 @@ def run_config(
         system, algorithm, grid, observers, actions, config.divergence_bound, info, path=path
     )
     outcome = execution.run()
-    kind = execution.stepping.path
-    return RunReport(outcome, recorder.result(), csv, meta, kind, execution.fast_path_reason)
+    events = sum(slave.events_handled for slave in system.slaves.values())
+    kind, reason = execution.stepping.path, execution.fast_path_reason
+    return RunReport(outcome, recorder.result(), csv, meta, kind, reason, events)
 
 
 def warm_up(configs: Sequence[RunConfig]) -> float:

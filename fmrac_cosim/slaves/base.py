@@ -152,6 +152,11 @@ class Slave(ABC):
         """What the metadata sidecar records about this slave (kind, file, solver...)."""
         return {"kind": type(self).__name__}
 
+    @property
+    def events_handled(self) -> int:
+        """Event iterations the slave's integrator ran (time, state and step events), if any."""
+        return 0
+
     # -- compiled form (optional) -------------------------------------------------------------
     def compiled_form(self, inputs: np.ndarray, outputs: np.ndarray) -> CompiledForm | str:
         """The step as a kernel on this slave's arrays, for the input and output handles the

@@ -1,7 +1,9 @@
-"""What Model Exchange and Co-Simulation FMU slaves share: variables, handles, typed values."""
+"""What Model Exchange and Co-Simulation FMU slaves share: variables, handles, typed values,
+the frame of their compiled form."""
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -9,23 +11,24 @@ from typing import Any
 import numpy as np
 
 from ..fmi.archive import FmuArchive, open_fmu
-from ..fmi.instance import FmuInstance, Kind, real_buffer, size_args, vr_buffer
-from ..fmi.typed import TypedAccess, exchangeable
-from .base import Slave, Variable
+from ..fmi.instance import FmuInstance, Kind
+from ..fmi.native import FAILED_FN, FMI_ERROR, GET_REAL, SET_REAL, raise_recorded
+from ..fmi.typed import REAL_TYPE, RealAccess, TypedAccess, exchangeable, real_scalars
+from .base import CompiledForm, Slave, Variable
 from .fmu_arrays import array_elements
 
 _REAL_TYPES = ("Real", "Float64", "Float32")
-_FAST_TYPE = {2: "Real", 3: "Float64"}  # the type of the raw-ctypes fast path
-_Access = tuple[np.ndarray, tuple] | TypedAccess  # (value view, raw get/set arguments)
+_Access = RealAccess | TypedAccess
+KernelParts = tuple[int, np.ndarray, np.ndarray]  # kernel address, state, context
 
 
 class FmuSlave(Slave):
     """Base of the FMU slaves: owns the archive and the instance, maps names to handles.
 
     A handle is the variable's index in the model description's variable list. Every type but
-    String can be exchanged through handles: a handle set of Real/Float64 variables only takes
-    the fast raw-ctypes path, any other mix a ``TypedAccess`` (converted to and from float64).
-    Strings are set through ``set_parameter`` (start values, events) only.
+    String can be exchanged through handles: a handle set of Real/Float64 scalars only takes a
+    ``RealAccess``, any other mix a ``TypedAccess`` (converted to and from float64). Strings
+    are set through ``set_parameter`` (start values, events) only.
     """
 
     kind: Kind = "model_exchange"
@@ -44,12 +47,13 @@ class FmuSlave(Slave):
         self._md_vars = variables + array_elements(variables)  # arrays: then their elements
         self._index = {v.name: i for i, v in enumerate(self._md_vars)}
         self._pending: dict[str, Any] = dict(start_values or {})
-        # per handle set: (value view, raw get/set arguments) for Real/Float64 variables only,
-        # else a TypedAccess; by content, and by identity (the master's arrays) for the hot path
+        # per handle set: its RealAccess or TypedAccess, by content, and by identity (the
+        # master's arrays) for the hot path
         self._access: dict[bytes, _Access] = {}
         self._hot: dict[int, tuple[np.ndarray, _Access]] = {}
         self._initialized = False
         self.start_time = self.stop_time = 0.0
+        self._kernel_state: np.ndarray | None = None  # every compiled form's ``s`` (one array)
 
     def setup(self, start_time: float, stop_time: float) -> None:
         """Instantiate and apply the start values (ME and CS alike)."""
@@ -57,7 +61,6 @@ class FmuSlave(Slave):
         assert self.instance is not None
         self.instance.instantiate()
         self._apply_start_values()
-        self._bind_real_access()
 
     # -- names ----------------------------------------------------------------------------------
     @property
@@ -98,19 +101,10 @@ class FmuSlave(Slave):
         self._pending.clear()
 
     def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
-        access = self._hot_call(handles)
-        if isinstance(access, TypedAccess):  # not all Real/Float64: the typed path
-            access.set(values)
-            return
-        access[0][:] = values
-        self.instance.check(self._set_real(*access[1]), self._set_real_name)
+        self._hot_call(handles).set(values)
 
     def get_outputs(self, handles: np.ndarray) -> np.ndarray:
-        access = self._hot_call(handles)
-        if isinstance(access, TypedAccess):
-            return access.get()
-        self.instance.check(self._get_real(*access[1]), self._get_real_name)
-        return access[0].copy()
+        return self._hot_call(handles).get()
 
     def _hot_call(self, handles: np.ndarray) -> _Access:
         """The access for ``handles``, cached by identity: the master passes the same handle
@@ -127,15 +121,11 @@ class FmuSlave(Slave):
         cached = self._access.get(key)
         if cached is None:
             variables = [self._md_vars[int(h)] for h in handles]
-            version = self.archive.fmi_version
-            fast = _FAST_TYPE[version]
-            if any(v.type != fast or hasattr(v, "element") for v in variables):
-                cached = self._typed(variables)
+            if real_scalars(self.archive.fmi_version, variables):
+                assert self.instance is not None
+                cached = RealAccess(self.instance, [v.valueReference for v in variables])
             else:
-                n = len(variables)
-                buf, view = real_buffer(n)
-                vrs = vr_buffer([v.valueReference for v in variables])
-                cached = (view, (self._component, vrs, n, buf, *size_args(version, n)))
+                cached = self._typed(variables)
             self._access[key] = cached
         return cached
 
@@ -157,15 +147,50 @@ class FmuSlave(Slave):
         else:
             self.instance.set_value(variable.type, variable.valueReference, value)
 
-    def _bind_real_access(self) -> None:
-        """Bind the raw get/set functions for Real values (after instantiation)."""
+    # -- compiled form --------------------------------------------------------------------------
+    def compiled_form(self, inputs: np.ndarray, outputs: np.ndarray) -> CompiledForm | str:
+        """The step as a kernel of :mod:`fmrac_cosim.fmi.compiled` (Real/Float64 scalars only)."""
+        input_vrs, output_vrs = (self._real_value_references(h) for h in (inputs, outputs))
+        if isinstance(input_vrs, str):
+            return input_vrs
+        if isinstance(output_vrs, str):
+            return output_vrs
+        kernel = self._kernel(input_vrs, output_vrs)
+        if isinstance(kernel, str):
+            return kernel
+        address, self._kernel_state, ctx = kernel
+        n_in, n_out = len(inputs), len(outputs)
+        u, y, u_index, y_index = np.zeros(n_in), np.zeros(n_out), np.arange(n_in), np.arange(n_out)
+        return CompiledForm(address, u, y, self._kernel_state, ctx, u_index, y_index)
+
+    @abstractmethod
+    def _kernel(self, inputs: list[int], outputs: list[int]) -> KernelParts | str:
+        """The kernel for these value references, its state and context; or why there is none."""
+
+    def _real_value_references(self, handles: np.ndarray) -> list[int] | str:
+        """The value references of ``handles``, or why a compiled form cannot exchange them."""
+        variables = [self._md_vars[int(h)] for h in handles]
+        version = self.archive.fmi_version
+        for v in variables:
+            if not real_scalars(version, [v]):
+                problem = f"{v.name!r} is not a {REAL_TYPE[version]} scalar"
+                return f"component {self.name!r}: {problem} (a compiled form exchanges only those)"
+        return [v.valueReference for v in variables]
+
+    def compiled_failure(self, status: int, t: float, dt: float) -> None:
+        """The FmuCallError of a failed call, at the FMU's time as ``do_step`` has it there."""
+        record = self._kernel_state
+        if status == FMI_ERROR and record is not None:
+            assert self.instance is not None
+            fn = int(record[FAILED_FN])
+            after = fn == GET_REAL or (self.kind == "model_exchange" and fn != SET_REAL)
+            self.instance.time = t + dt if after else t
+            raise_recorded(self.instance, record)
+        super().compiled_failure(status, t, dt)
+
+    def compiled_advanced(self, t: float) -> None:
         assert self.instance is not None
-        v = self.instance.fmi_version
-        self._component = self.instance.component
-        self._get_real_name = f"fmi{v}Get{_FAST_TYPE[v]}"
-        self._set_real_name = f"fmi{v}Set{_FAST_TYPE[v]}"
-        self._get_real = self.instance.raw(self._get_real_name)
-        self._set_real = self.instance.raw(self._set_real_name)
+        self.instance.time = t
 
     # -- cleanup --------------------------------------------------------------------------------
     def end_simulation(self) -> None:
