@@ -1,7 +1,8 @@
 """The straightforward loop a user writes on fmpy's public API, for the same closed loop.
 
-fmpy's ``FMU2Model`` for the robot, the package's numpy controllers (``Fmrac``/``Rac``) and
-reference model, RK4 with one step per communication step, the payload's time event taken at
+fmpy's ``FMU2Model`` for the robot, the package's controller and reference-model slaves
+called directly (their compiled laws), RK4 with one step per communication step, the payload's
+time event taken at
 the step that reaches it, a state event bisected to the solver's tolerance (right end point),
 ``completedIntegratorStep`` each step and the CSV written with ``repr`` row by row.
 """
@@ -15,10 +16,10 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Model
 
 from fmrac_cosim.config.model import RunConfig
-from fmrac_cosim.control.fmrac import FMRAC_OUTPUTS, Fmrac
-from fmrac_cosim.control.rac import RAC_OUTPUTS, Rac
-from fmrac_cosim.control.reference_model import ReferenceModel
+from fmrac_cosim.control.fmrac import FMRAC_OUTPUTS
+from fmrac_cosim.control.rac import RAC_OUTPUTS
 from fmrac_cosim.runner import create_slave
+from fmrac_cosim.slaves.base import Slave
 
 REF = ("qm1", "dqm1", "qm2", "dqm2", "r1", "r2", "ddqm1", "ddqm2")
 
@@ -95,14 +96,18 @@ def _step(fmu, t, x, z, h, tol) -> tuple[float, np.ndarray, np.ndarray, bool]:  
     return right, x_right, _indicators(fmu, right, x_right, z.size), True
 
 
+def _started(config: RunConfig, name: str) -> Slave:
+    slave = create_slave(config.components[name], config.source)
+    slave.setup(config.start_time, config.stop_time)
+    slave.start_simulation()
+    return slave
+
+
 def run_fmpy_loop(config: RunConfig, outdir: Path) -> Path:
     """Run the closed loop of ``config`` (robot, reference, ctrl); return the CSV path."""
     fmu, vr, te = _start(config)
-    ctrl_slave = create_slave(config.components["ctrl"], config.source)
-    ref_slave = create_slave(config.components["reference"], config.source)
+    ctrl, ref = (_started(config, name) for name in ("ctrl", "reference"))
     rac = config.components["ctrl"].type == "rac"
-    ctrl = Rac(ctrl_slave.params) if rac else Fmrac(ctrl_slave.params)
-    ref, signal = ReferenceModel(substeps=ref_slave.model.substeps), ref_slave.signal
     names = RAC_OUTPUTS if rac else FMRAC_OUTPUTS
     columns = [str(c) for c in config.output_variables or ()]
     nx, nz = 4, 2
@@ -112,8 +117,7 @@ def run_fmpy_loop(config: RunConfig, outdir: Path) -> Path:
     states, tau_vr = [vr[n] for n in ("q1", "dq1", "q2", "dq2")], [vr["tau1"], vr["tau2"]]
     rec_robot = [vr[c.split(".", 1)[1]] for c in columns if c.startswith("robot.")]
     h, tol = config.step_size, config.components["robot"].solver.event_tolerance
-    y_ref = np.array([0, 0, 0, 0, *signal(np.array([config.start_time]))[:, 0], 0, 0], float)
-    u = np.array([0, 0, 0, 0, *ctrl.theta]) if rac else np.zeros(len(names))
+    y_ref, u, inputs = ref.y, ctrl.y, np.arange(10)
     outdir.mkdir(parents=True, exist_ok=True)
     path = outdir / f"{config.name}.csv"
     with open(path, "w") as csv:
@@ -131,7 +135,10 @@ def run_fmpy_loop(config: RunConfig, outdir: Path) -> Path:
         for k in range(config.n_steps):
             t = config.time_at(k)
             y = fmu.getReal(states)
-            u = ctrl.step(y, y_ref[0:4], y_ref[6:8] if rac else y_ref[4:6], h)
+            ctrl.set_inputs(
+                inputs, np.concatenate([y, y_ref[0:4], y_ref[6:8] if rac else y_ref[4:6]])
+            )
+            ctrl.do_step(t, h)
             fmu.setReal(tau_vr, list(u[0:2]))
             t_end, t_now = t + h, t
             while t_now < t_end:
@@ -141,8 +148,7 @@ def run_fmpy_loop(config: RunConfig, outdir: Path) -> Path:
                     te = _events(fmu)
                     fmu.getContinuousStates(np.ctypeslib.as_ctypes(x), nx)
                     z = _indicators(fmu, t_now, x, nz)
-            r = ref.advance(t, h, signal)[:, -1]
-            y_ref = np.array([*ref.state, *r, *ref.acceleration(r)])
+            ref.do_step(t, h)
             if (k + 1) % config.output_every == 0 or k + 1 == config.n_steps:
                 write(config.time_at(k + 1))
     fmu.terminate()

@@ -1,14 +1,18 @@
-"""The controller slaves: variables, handles, parameter errors, outputs, a short closed loop."""
+"""The controller slaves: variables, handles, parameter errors, outputs, their compiled
+kernels, a short closed loop."""
 
 import math
 
 import numpy as np
 import pytest
+from numba import njit
 from scipy.linalg import expm
 
-from fmrac_cosim.control.fmrac import Fmrac
-from fmrac_cosim.control.params import FmracParams
-from fmrac_cosim.control.rac import Rac
+from fmrac_cosim.control.fmrac import fmrac_record, fmrac_step
+from fmrac_cosim.control.params import FmracParams, RacParams
+from fmrac_cosim.control.rac import rac_record, rac_step
+from fmrac_cosim.fast.ffi import ccall
+from fmrac_cosim.slaves.base import CompiledForm
 from fmrac_cosim.slaves.controllers import FmracSlave, RacSlave, ReferenceModelSlave
 from fmrac_cosim.slaves.registry import resolve_slave_class
 from fmrac_cosim.slaves.simple import PDController, SignalSource
@@ -75,6 +79,7 @@ def test_variable_lists_and_handles():
         (ReferenceModelSlave, {"substeps": 0}, "substeps"),
         (ReferenceModelSlave, {"amplitude": [1, 2, 3]}, "amplitude"),
         (ReferenceModelSlave, {"signal": "sines", "frequencies": [[1.0], [2.0]]}, "frequencies"),
+        (ReferenceModelSlave, {"signal": "sines", "amplitudes": [[1.0] * 17, [1.0]]}, "amplitudes"),
         (PDController, {"kp": [1, 2, 3]}, "kp"),
         (SignalSource, {"kind": "square"}, "kind"),
         (SignalSource, {"amplitude": None}, "amplitude"),
@@ -145,45 +150,96 @@ def test_reference_table_relative_to_base_dir(tmp_path):
 def test_reference_signal_can_change_between_steps_keeping_the_state():
     ref = started(ReferenceModelSlave("m", {"signal": "step"}))
     ref.do_step(0.0, 0.1)
-    state = ref.y[:4].copy()
+    state, record = ref.y[:4].copy(), ref.p_record.ctypes.data
     ref.set_parameter("amplitude", 0.0)
-    assert ref.model.state.tolist() == state.tolist()
+    assert ref.s.tolist() == state.tolist() and ref.p_record.ctypes.data == record
     ref.do_step(0.1, 0.1)
     assert ref.y[4] == 0.0 and ref.y[0] != state[0]
 
 
-def test_fmrac_slave_equals_the_control_object():
+def test_fmrac_slave_equals_the_law():
     slave = started(FmracSlave("c", {"gains": "B", "delta": 0.2}))
     assert not slave.y.any()  # nothing held before the first sample
-    reference = Fmrac(FmracParams.from_preset("B", delta=0.2))
+    record, phi = fmrac_record(FmracParams.from_preset("B", delta=0.2))[0], np.zeros((2, 3, 5))
     rng = np.random.default_rng(1)
     for k in range(3):
-        u = rng.normal(size=10)
+        u, y = rng.normal(size=10), np.zeros(12)
         slave.set_inputs(np.arange(10), u)
         slave.do_step(k * 0.01, 0.01)
-        expected = reference.step(u[:4], u[4:8], u[8:], 0.01)
-        assert slave.get_outputs(np.arange(12)).tolist() == expected.tolist()
+        fmrac_step(record, phi, u[:4], u[4:8], u[8:], y, 0.01)
+        assert slave.get_outputs(np.arange(12)).tolist() == y.tolist()
+        assert slave.phi.tolist() == phi.tolist()
 
 
-def test_fmrac_slave_gain_change_keeps_phi():
+def test_fmrac_slave_gain_change_keeps_phi_and_rebuilds_the_record_in_place():
     slave = started(FmracSlave("c"))
     slave.set_inputs(np.arange(10), np.linspace(-1, 1, 10))
     slave.do_step(0.0, 0.01)
-    phi = slave.controller.phi.copy()
+    phi, record = slave.phi.copy(), slave.p_record.ctypes.data
     slave.set_parameter("gamma_p", [1.0, 1.0])
-    assert np.array_equal(slave.controller.phi, phi) and phi.any()
-    assert slave.controller.params.gamma_p == (1.0, 1.0)
+    assert np.array_equal(slave.phi, phi) and phi.any()
+    assert slave.params.gamma_p == (1.0, 1.0) and slave.p_record["gamma_p"].tolist() == [[1, 1]]
+    assert slave.p_record.ctypes.data == record
 
 
-def test_rac_slave_initial_outputs_and_equality_with_the_object():
+def test_rac_slave_initial_outputs_and_equality_with_the_law():
     slave = started(RacSlave("r"))
     assert slave.y.tolist() == [0.0, 0.0, 0.0, 0.0, 0.8, 1.2]
-    reference = Rac()
+    record, theta = rac_record(RacParams())[0], np.array([0.8, 1.2])
     u = np.array([0.1, 0.2, -0.3, 0.4, 0.3, 0.1, 0.0, -0.2, 1.0, -2.0])
     for k in range(2):
+        y = np.zeros(6)
         slave.set_inputs(np.arange(10), u)
         slave.do_step(k * 0.01, 0.01)
-        assert slave.y.tolist() == reference.step(u[:4], u[4:8], u[8:], 0.01).tolist()
+        rac_step(record, theta, u[:4], u[4:8], u[8:], y, 0.01)
+        assert slave.y.tolist() == y.tolist() and slave.s.tolist() == theta.tolist()
+
+
+@njit
+def _call_kernel(form_kernel, t, dt, u, y, s, p):  # noqa: ANN001, ANN202
+    """The kernel at an address called from compiled code, as the compiled loop calls it."""
+    return ccall(form_kernel, (t, dt, u.ctypes.data, y.ctypes.data, s.ctypes.data, p.ctypes.data))
+
+
+BUILT_IN = [
+    (ReferenceModelSlave, {"signal": "tracking", "substeps": 3}),
+    (ReferenceModelSlave, {"signal": "step", "amplitude": [0.5, -1.0], "step_time": 0.02}),
+    (ReferenceModelSlave, {"signal": "sines", "phases": [[0.1, 0.2], [0.3, 0.4]]}),
+    (ReferenceModelSlave, {"signal": "table", "file": "ref.csv"}),
+    (FmracSlave, {"gains": "B", "membership": "gaussian", "dead_zone": 0.3}),
+    (FmracSlave, {"membership": "trapezoidal", "coupling_bound": False}),
+    (RacSlave, {"theta0": [4.0, 6.0]}),
+    (PDController, {"kp": [10.0, 20.0]}),
+    (SignalSource, {"kind": "sine", "amplitude": 2.0, "frequency": 3.0, "offset": 0.5}),
+    (SignalSource, {"kind": "step", "step_time": 0.02}),
+]
+
+
+@pytest.mark.parametrize(("cls", "params"), BUILT_IN)
+def test_the_compiled_kernel_on_the_slaves_arrays_equals_do_step(tmp_path, cls, params):
+    """Two twins: one by do_step, one by its compiled form's kernel called from compiled code
+    on the arrays the form names (the slave's own), inputs set at the form's positions."""
+    (tmp_path / "ref.csv").write_text("time,r1,r2\n0,0,1\n0.05,2,1\n")
+    params = params | ({"base_dir": str(tmp_path)} if "file" in params else {})
+    stepped, compiled = (started(cls("x", params)) for _ in range(2))
+    n_in, n_out = len(cls.INPUTS), len(cls.OUTPUTS)
+    inputs, outputs = np.arange(n_in)[::-1].copy(), np.arange(n_out)
+    form = compiled.compiled_form(inputs, outputs)
+    assert isinstance(form, CompiledForm)
+    assert form.u is compiled.u and form.y is compiled.y
+    assert form.s is compiled.s and form.p is compiled.p_record
+    assert form.u_index.tolist() == inputs.tolist() and form.y_index.tolist() == outputs.tolist()
+    rng, history = np.random.default_rng(4), []
+    for k in range(6):
+        values = rng.normal(size=n_in)
+        stepped.set_inputs(inputs, values)
+        form.u[form.u_index] = values
+        stepped.do_step(0.01 * k, 0.01)
+        assert _call_kernel(form.kernel, 0.01 * k, 0.01, form.u, form.y, form.s, form.p) == 0
+        assert form.y[form.y_index].tolist() == stepped.get_outputs(outputs).tolist()
+        assert compiled.s.tolist() == stepped.s.tolist()
+        history.append(stepped.y.copy())
+    assert np.ptp(history, axis=0).any()  # the outputs moved: the kernel did compute
 
 
 def test_pd_controller():

@@ -1,15 +1,16 @@
 """The fast path (fmrac_cosim.fast) against the generic path: the same numbers, 0 difference.
 
 The robot FMU (FMI 2 and 3, Model Exchange and a Co-Simulation build of it) with the built-in
-controllers, Jacobi and another Gauss-Seidel order, scenario events; the test models under
-linear maps (vendor-style names and units), with state and time events, discrete inputs set
-by events; the pythonfmu VendorRobot (CS); kernel slaves (tests/user_kernels.py). Every
-recorded column agrees to 1e-12 (measured: 0.0). The first run compiles the kernels (about
-15 s cold; numba's cache makes later runs fast).
+controllers (every membership shape and reference signal), Jacobi and another Gauss-Seidel
+order, scenario events; the test models under linear maps (vendor-style names and units), with
+state and time events, discrete inputs set by events; the pythonfmu VendorRobot (CS); kernel
+slaves (tests/user_kernels.py). Every recorded column agrees exactly (difference 0.0). The
+first run compiles the kernels (about 15 s cold; numba's cache makes later runs fast).
 """
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import shutil
@@ -29,7 +30,6 @@ from fmrac_cosim.build import build_fmu  # noqa: E402
 from fmrac_cosim.config.loader import config_from_dict, load_config, read_document  # noqa: E402
 from fmrac_cosim.config.model import RunConfig  # noqa: E402
 from fmrac_cosim.fast import FastPathUnsupported, run_fast  # noqa: E402
-from fmrac_cosim.fast.control import einsum_sum15  # noqa: E402
 from fmrac_cosim.runner import RunReport, run_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -50,7 +50,7 @@ def agree(cfg: RunConfig, outdir: Path | None = None) -> tuple[RunReport, RunRep
     assert (f.status, f.message, f.steps_done) == (g.status, g.message, g.steps_done)
     np.testing.assert_array_equal(fast.result.time, generic.result.time)
     assert set(fast.result.outputs) == set(generic.result.outputs)
-    assert _max_difference(fast.result.outputs, generic.result.outputs) <= 1e-12
+    assert _max_difference(fast.result.outputs, generic.result.outputs) == 0.0
     return generic, fast
 
 
@@ -61,7 +61,10 @@ def robot_config(config: str = "payload_fmrac.yaml", **changes: object) -> RunCo
     robot = document["components"]["robot"]
     robot["start_values"]["payload_time"] = 0.7
     for key, value in changes.items():
-        if key in ("fmu", "interface", "start_values"):
+        if key == "parameters":  # {component: {parameter: value}}
+            for name, parameters in value.items():
+                document["components"][name]["parameters"] |= parameters
+        elif key in ("fmu", "interface", "start_values"):
             robot[key] = value if key != "start_values" else robot[key] | value
         else:
             document[key] = value
@@ -84,7 +87,7 @@ def test_fast_and_generic_paths_agree(tmp_path: Path, config: str, coulomb: int)
     g, f = read_csv(str(generic.csv)), read_csv(str(fast.csv))
     assert f.dtype.names == g.dtype.names and len(f) == len(g) == cfg.n_steps + 1
     names = g.dtype.names
-    assert _max_difference({n: f[n] for n in names}, {n: g[n] for n in names}) <= 1e-12
+    assert _max_difference({n: f[n] for n in names}, {n: g[n] for n in names}) == 0.0
     assert "path: fast" in Path(fast.metadata).read_text()
     assert fast.result["robot.m2_effective"][-1] == 4.0  # the payload's time event happened
 
@@ -152,6 +155,48 @@ def test_scenario_events_on_controller_and_reference(tmp_path: Path) -> None:
     generic, fast = agree(robot_config(events=events), tmp_path)
     assert fast.outcome.ok
     assert fast.result["reference.r1"][-1] == 0.5  # the step reference after the event
+
+
+SINES = {
+    "signal": "sines",
+    "amplitudes": [[1.0, 0.2], [0.5]],
+    "frequencies": [[1.0, 4.0], [2.0]],
+    "phases": [[0.0, 0.3], [1.0]],
+}
+
+
+@pytest.mark.parametrize(
+    ("ctrl", "reference"),
+    [({"membership": "gaussian"}, {}), ({"membership": "trapezoidal"}, {}), ({}, SINES)],
+)
+def test_memberships_and_reference_signals(ctrl: dict, reference: dict) -> None:
+    cfg = robot_config(parameters={"ctrl": ctrl, "reference": reference})
+    generic, fast = agree(cfg)
+    assert fast.outcome.ok and np.ptp(fast.result["ctrl.tau1"]) > 1.0
+    r1 = fast.result["reference.r1"][-1]
+    if reference:
+        assert r1 == pytest.approx(math.sin(1.5) + 0.2 * math.sin(6.0 + 0.3), abs=1e-15)
+    else:
+        assert r1 == pytest.approx(math.pi * (math.sin(0.75) + 0.1 * math.sin(3.0)), abs=1e-15)
+
+
+def test_table_reference_and_events_to_other_signals_and_memberships(tmp_path: Path) -> None:
+    """A table signal (the record points at the slave's table), then events that rebuild the
+    records in place during the run: a sines signal, another membership, a new table."""
+    first, second = tmp_path / "first.csv", tmp_path / "second.csv"
+    first.write_text("time,r1,r2\n0,0,0\n1,1.5,-1\n2,0,0\n")
+    second.write_text("time,r1,r2\n0,-1,1\n")
+    events = [
+        {"time": 0.4, "set": {"reference.signal": "sines", "ctrl.membership": "gaussian"}},
+        {"time": 0.8, "set": {"reference.signal": "table", "reference.file": str(second)}},
+    ]
+    reference = {**SINES, "signal": "table", "file": str(first)}
+    cfg = robot_config(parameters={"reference": reference}, events=events)
+    generic, fast = agree(cfg)
+    r = fast.result
+    assert fast.outcome.ok
+    assert r["reference.r1"][300] == pytest.approx(0.45, abs=1e-12)  # t = 0.3 in the first table
+    assert (r["reference.r1"][-1], r["reference.r2"][-1]) == (-1.0, 1.0)
 
 
 def test_divergence_is_reported_like_the_generic_path() -> None:
@@ -355,7 +400,7 @@ def test_unsupported_configs_raise_before_writing(
 
 
 def test_unsupported_after_build_falls_back(test_model_fmu: Callable[..., Path]) -> None:
-    """An Integer signal, a Python slave without a kernel and an event to a table signal."""
+    """An Integer signal and a Python slave without a compiled form."""
     logic = {"fmu": str(test_model_fmu("Logic", 2)), "solver": {"method": "rk4"}}
     document = {"stop_time": 0.1, "step_size": 0.01, "components": {"m": logic}}
     document["output"] = {"variables": ["m.x", "m.twice"]}
@@ -363,18 +408,6 @@ def test_unsupported_after_build_falls_back(test_model_fmu: Callable[..., Path])
         run_fast(config_from_dict(document), None, progress=False)
     assert run_config(config_from_dict(document), None, progress=False).path == "generic"
     ramp = {"stop_time": 0.1, "step_size": 0.01, "components": {"r": {"type": "user_slaves:Ramp"}}}
-    with pytest.raises(FastPathUnsupported, match="without a compiled kernel"):
+    with pytest.raises(FastPathUnsupported, match="'r': Ramp offers no compiled form"):
         run_fast(config_from_dict(ramp), None, progress=False)
-    cfg = robot_config(events=[{"time": 0.5, "set": {"reference.signal": "sines"}}])
-    with pytest.raises(FastPathUnsupported, match="reference.signal = 'sines'"):
-        run_fast(cfg, None, progress=False)
-    assert run_config(cfg, None, progress=False).path == "generic"
-
-
-def test_einsum_order_is_numpy_s() -> None:
-    rng = np.random.default_rng(6)
-    for _ in range(200):
-        a, b = rng.standard_normal((2, 2, 3, 5))
-        expected = np.einsum("ijk,ijk->i", a, b)
-        got = [einsum_sum15((a[i] * b[i]).ravel()) for i in range(2)]
-        assert got == expected.tolist()
+    assert run_config(config_from_dict(ramp), None, progress=False).path == "generic"

@@ -22,6 +22,7 @@ from user_kernels import Failing, LowPass, RobotPD, low_pass_kernel  # noqa: E40
 from fmrac_cosim.config.loader import load_config  # noqa: E402
 from fmrac_cosim.errors import ConfigError, SimulationError  # noqa: E402
 from fmrac_cosim.runner import run_config  # noqa: E402
+from fmrac_cosim.slaves.base import CompiledForm  # noqa: E402
 from fmrac_cosim.slaves.kernel import KERNEL_SIGNATURE, KernelSlave  # noqa: E402
 from fmrac_cosim.slaves.registry import resolve_slave_class  # noqa: E402
 
@@ -95,6 +96,24 @@ def test_set_parameter_keeps_pv_in_sync_without_reallocating() -> None:
     }
     with pytest.raises(KeyError):
         lp.set_parameter("x", 1.0)  # states are not parameters
+
+
+def test_compiled_form_is_the_kernel_on_the_slaves_arrays() -> None:
+    lp = started(LowPass("lp"))
+    form = lp.compiled_form(np.array([0]), np.array([0]))
+    assert isinstance(form, CompiledForm) and form.kernel == low_pass_kernel.address
+    assert all(a is b for a, b in zip((form.u, form.y, form.s, form.p), (lp.u, lp.y, lp.s, lp.pv)))
+    assert form.u_index.tolist() == form.y_index.tolist() == [0]
+
+    class Traced(LowPass):
+        def do_step(self, t: float, dt: float) -> None:
+            super().do_step(t, dt)
+
+    reason = Traced("t").compiled_form(np.array([0]), np.array([0]))
+    assert reason == "Traced overrides do_step or step (its kernel is not its step)"
+    with pytest.raises(SimulationError) as info:
+        Failing("bad").compiled_failure(3, 0.25, 0.1)  # what do_step raises for status 3
+    assert str(info.value) == "kernel of component 'bad' returned status 3 at t = 0.25 s"
 
 
 # -- validation -------------------------------------------------------------------------------

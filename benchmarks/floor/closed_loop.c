@@ -123,26 +123,12 @@ typedef struct {
 
 static double clip01(double v) { return fmin(fmax(v, 0.0), 1.0); }
 
-/* Sum of 15 terms in the order numpy's einsum("ijk,ijk->i") uses on a (2, 3, 5) array: two
- * SIMD lanes, a 4x unrolled pass over the first 8 terms, then pairs, then lane 0 + lane 1. */
-static double einsum_sum15(const double p[15])
-{
-    double lane0 = p[0] + (p[2] + (p[4] + (p[6] + 0.0)));
-    double lane1 = p[1] + (p[3] + (p[5] + (p[7] + 0.0)));
-    for (int m = 8; m < 15; m += 2) {
-        lane0 = p[m] + lane0;
-        if (m + 1 < 15) lane1 = p[m + 1] + lane1;
-    }
-    return lane0 + lane1;
-}
-
 /* out: tau1 tau2 us1 us2 theta1_norm theta2_norm; then phi advanced by h. */
 static void fmrac_step(const Params *p, Fmrac *c, const double x[4], const double xm[4],
                        const double r[2], double h, double out[6])
 {
     const double span = M_PI / 2;
     double energy[2], uf[2], g[2], tn[2], xi[2][3];
-    const double x_x = x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3];
     for (int i = 0; i < 2; i++) {
         const double e0 = xm[2 * i] - x[2 * i], e1 = xm[2 * i + 1] - x[2 * i + 1];
         const double s = p->p[2] * e0 + p->p[3] * e1;
@@ -152,21 +138,21 @@ static void fmrac_step(const Params *p, Fmrac *c, const double x[4], const doubl
         const double mu[3] = {clip01(-v / span), fmax(0.0, 1.0 - fabs(v) / span), clip01(v / span)};
         const double total = mu[0] + mu[1] + mu[2];
         const double z[5] = {x[0], x[1], x[2], x[3], r[i]};
-        double p_xz[15], p_th[15];
+        /* Theta = gp s xi^T z^T + phi (37); uf = xi Theta z (5) and |Theta|_F, summed in order */
+        const double gain = p->gp[i] * s;
+        double sum_uf = 0.0, sum_th = 0.0;
         for (int j = 0; j < 3; j++) {
             xi[i][j] = mu[j] / total;
             for (int k = 0; k < 5; k++) {
                 const double xz = xi[i][j] * z[k];
-                const double th = xz * (p->gp[i] * s) + c->phi[i][j][k];
+                const double th = gain * xz + c->phi[i][j][k];
                 c->xz[i][j][k] = xz;
-                p_xz[5 * j + k] = xz * c->phi[i][j][k];
-                p_th[5 * j + k] = th * th;
+                sum_uf += xi[i][j] * th * z[k];
+                sum_th += th * th;
             }
         }
-        const double xpz = einsum_sum15(p_xz);
-        tn[i] = sqrt(einsum_sum15(p_th));
-        const double xi_xi = xi[i][0] * xi[i][0] + xi[i][1] * xi[i][1] + xi[i][2] * xi[i][2];
-        uf[i] = p->gp[i] * s * xi_xi * (x_x + r[i] * r[i]) + xpz;
+        uf[i] = sum_uf;
+        tn[i] = sqrt(sum_th);
         const double b = p->b_lower[i];
         g[i] = p->beta[i] * fabs(x[3]) / (2.0 * (b * b)) * energy[i];
     }

@@ -16,17 +16,21 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from fmrac_cosim.config.loader import load_config
 from fmrac_cosim.config.model import RunConfig
-from fmrac_cosim.fast.plan import make_plan
+from fmrac_cosim.control.membership import TRIANGULAR
+from fmrac_cosim.control.signals import STEP, TRACKING
 from fmrac_cosim.runner import build_system
 
 HERE = Path(__file__).resolve().parent
 MODEL = HERE.parents[1] / "plant_models"
 ROBOT_KEYS = ("coulomb", "coulomb_eps", "payload_mass", "payload_time")
-FMRAC_KEYS = ("gamma_p", "gamma_i", "delta", "P0", "P1", "b_lower", "b_coupling", "d_bar", "beta")
-RAC_KEYS = ("lambda", "kd", "gamma", "d0", "rac_delta", "sigma0", "M0")
+FMRAC_KEYS = ("gamma_p", "gamma_i", "delta", "b_lower", "b_coupling", "d_bar", "beta")
+RAC_KEYS = {"lambda": "lam", "kd": "kd", "gamma": "gamma", "d0": "d0", "rac_delta": "delta"}
 
 
 def build_floor(workdir: Path) -> Path:
@@ -41,45 +45,86 @@ def build_floor(workdir: Path) -> Path:
     return exe
 
 
-def floor_params(config: RunConfig) -> str:
-    """The parameter file of ``config`` (raises if the floor cannot run it)."""
+def roles(config: RunConfig) -> tuple[str, str, str]:
+    """``(robot, reference, ctrl)``: the names of the paper's three-component loop."""
+    by_type = {c.type: n for n, c in config.components.items() if c.fmu is None}
+    fmus = [n for n, c in config.components.items() if c.fmu is not None]
+    ctrl = by_type.get("fmrac") or by_type.get("rac")
+    if (
+        len(config.components) != 3
+        or len(fmus) != 1
+        or not ctrl
+        or "reference_model" not in by_type
+    ):
+        raise ValueError("the floor runs an FMU, a reference_model and an fmrac or rac only")
+    return fmus[0], by_type["reference_model"], ctrl
+
+
+def _pair(values: np.ndarray) -> str:
+    return " ".join(repr(float(v)) for v in values)
+
+
+def _built(config: RunConfig, reference: str, ctrl: str) -> tuple[Any, Any, Any]:
+    """The reference's and the controller's parameter records (fields by name) and the
+    controller's typed parameters, as the run builds them."""
     system = build_system(config)
     try:
-        plan = make_plan(config, system)
-        robot = config.components[plan.robot]
-        ctrl = system.slaves[plan.ctrl]
-        ref = system.slaves[plan.reference]
+        ref_slave, ctrl_slave = system.slaves[reference], system.slaves[ctrl]
+        records = (s.p_record.view(np.recarray)[0].copy() for s in (ref_slave, ctrl_slave))
+        return (*records, ctrl_slave.params)
     finally:
-        for slave in system.slaves.values():
-            slave.end_simulation()
+        system.end_all()
+
+
+def _reference_lines(ref: Any) -> dict[str, object]:
+    if ref.signal not in (TRACKING, STEP) or ref.step_time != 0.0:
+        raise ValueError("the floor's reference signal is tracking or a step at t = 0")
+    if ref.a_m.tolist() != [16.0, 8.0] or ref.b_m != 16.0:
+        raise ValueError("the floor's reference model is the paper's (a_m = 16, 8; b_m = 16)")
+    step = int(ref.signal == STEP)
+    return {"ref_substeps": ref.substeps, "step_signal": step, "amplitude": _pair(ref.amplitude)}
+
+
+def _fmrac_lines(c: Any) -> dict[str, object]:
+    paper = c.membership == TRIANGULAR and c.span == math.pi / 2 and c.coupling_bound
+    if not paper or c.dead_zone.any():
+        raise ValueError(
+            "the floor has triangular sets, span pi/2, no dead zone, the coupling bound"
+        )
+    lines = {key: _pair(c[key]) for key in FMRAC_KEYS}
+    return lines | {"P0": _pair(c.P[0]), "P1": _pair(c.P[1]), "rac": 0}
+
+
+def _rac_lines(c: Any, theta0: tuple[float, float]) -> dict[str, object]:
+    if (c.l, c.g, c.kv.tolist()) != (1.0, 9.41, [0.3, 0.5]):
+        raise ValueError("the floor's RAC knows l = 1, g = 9.41, kv = (0.3, 0.5) only")
+    lines: dict[str, object] = {key: _pair(c[field]) for key, field in RAC_KEYS.items()}
+    return lines | {"sigma0": c.sigma0, "M0": c.M0, "theta0": _pair(np.array(theta0)), "rac": 1}
+
+
+def floor_params(config: RunConfig) -> str:
+    """The parameter file of ``config`` (raises if the floor cannot run it)."""
+    robot_name, reference, ctrl = roles(config)
+    robot = config.components[robot_name]
     extra = set(robot.start_values) - set(ROBOT_KEYS)
     if extra:
         raise ValueError(f"the floor sets only {ROBOT_KEYS}, not {sorted(extra)}")
-    lines = {
+    ref_record, ctrl_record, ctrl_params = _built(config, reference, ctrl)
+    lines: dict[str, object] = {
         "stop_time": config.stop_time,
         "step": config.step_size,
         "n_steps": config.n_steps,
         "output_every": config.output_every,
         "substeps": robot.solver.substeps,
         "event_tol": robot.solver.event_tolerance,
-        "ref_substeps": ref.model.substeps,
-        "step_signal": int(ref.p["signal"] == "step"),
-        "amplitude": " ".join(repr(v) for v in plan.rp[5:7]),
-        "rac": int(plan.kind == "rac"),
     }
-    lines.update({k: robot.start_values[k] for k in ROBOT_KEYS if k in robot.start_values})
-    cp = plan.cp.tolist()
-    if plan.kind == "fmrac" and cp[18:] != [math.pi / 2, 0.0, 0.0, 1.0]:
-        raise ValueError("the floor has span pi/2, no dead zone and the coupling bound on")
-    if plan.kind == "rac" and cp[12:] != [1.0, 9.41, 0.3, 0.5]:
-        raise ValueError("the floor's RAC knows l = 1, g = 9.41, kv = (0.3, 0.5) only")
-    keys = FMRAC_KEYS if plan.kind == "fmrac" else RAC_KEYS
-    for n, key in enumerate(keys):
-        lines[key] = f"{cp[2 * n]!r} {cp[2 * n + 1]!r}" if key not in ("sigma0", "M0") else ""
-    if plan.kind == "rac":
-        lines["sigma0"], lines["M0"] = cp[10], cp[11]
-        lines["theta0"] = " ".join(repr(float(v)) for v in ctrl.params.theta0)
-    return "".join(f"{k} {v}\n" for k, v in lines.items() if v != "")
+    lines |= {k: robot.start_values[k] for k in ROBOT_KEYS if k in robot.start_values}
+    lines |= _reference_lines(ref_record)
+    if config.components[ctrl].type == "fmrac":
+        lines |= _fmrac_lines(ctrl_record)
+    else:
+        lines |= _rac_lines(ctrl_record, ctrl_params.theta0)
+    return "".join(f"{k} {v}\n" for k, v in lines.items())
 
 
 def run_floor(config: RunConfig, workdir: Path, exe: Path | None = None) -> tuple[Path, float]:

@@ -1,33 +1,59 @@
-"""Pure numpy control blocks: fuzzy sets, reference models, FMRAC, RAC (no FMI, no I/O)."""
+"""The control laws, compiled (numba) over arrays: fuzzy sets, reference models, FMRAC, RAC,
+PD and the signals (no FMI, no I/O); their typed parameters and parameter records."""
 
-from .fmrac import FMRAC_OUTPUTS, Fmrac, coupling_bounds
-from .membership import MEMBERSHIP_FUNCTIONS, firing_strengths, normalised
-from .params import (
+from .._jit_cache import refresh as _refresh_cache
+
+_refresh_cache()
+
+from .fmrac import FMRAC_OUTPUTS, FMRAC_RECORD, coupling_bounds, fmrac_record, fmrac_step  # noqa: E402
+from .membership import firing_strengths, membership_code, normalised  # noqa: E402
+from .params import (  # noqa: E402
     GAIN_PRESETS,
+    MEMBERSHIP_KINDS,
     FmracBounds,
     FmracParams,
     GainPreset,
     PlantKnowns,
     RacParams,
     ReferenceModelParams,
+    make_record,
 )
-from .rac import RAC_OUTPUTS, Rac, regressor, switching_sigma
-from .reference_model import ReferenceModel, companion_matrices, lyapunov_p, lyapunov_p_diag
-from .signals import StepSignal, SumOfSines, TableSignal, TrackingSignal
+from .pd import PD_RECORD, pd_control, pd_record  # noqa: E402
+from .rac import RAC_OUTPUTS, RAC_RECORD, rac_record, rac_step, regressor, switching_sigma  # noqa: E402
+from .reference_model import (  # noqa: E402
+    REFERENCE_RECORD,
+    companion_matrices,
+    lyapunov_p,
+    lyapunov_p_diag,
+    reference_record,
+    reference_step,
+)
+from .signals import (  # noqa: E402
+    SOURCE_RECORD,
+    StepSignal,
+    SumOfSines,
+    TableSignal,
+    TrackingSignal,
+    reference_signal,
+    source_record,
+    source_value,
+)
 
 __all__ = [
     "FMRAC_OUTPUTS",
+    "FMRAC_RECORD",
     "GAIN_PRESETS",
-    "MEMBERSHIP_FUNCTIONS",
+    "MEMBERSHIP_KINDS",
+    "PD_RECORD",
     "RAC_OUTPUTS",
-    "Fmrac",
+    "RAC_RECORD",
+    "REFERENCE_RECORD",
+    "SOURCE_RECORD",
     "FmracBounds",
     "FmracParams",
     "GainPreset",
     "PlantKnowns",
-    "Rac",
     "RacParams",
-    "ReferenceModel",
     "ReferenceModelParams",
     "StepSignal",
     "SumOfSines",
@@ -36,9 +62,22 @@ __all__ = [
     "companion_matrices",
     "coupling_bounds",
     "firing_strengths",
+    "fmrac_record",
+    "fmrac_step",
     "lyapunov_p",
     "lyapunov_p_diag",
+    "make_record",
+    "membership_code",
     "normalised",
+    "pd_control",
+    "pd_record",
+    "rac_record",
+    "rac_step",
+    "reference_record",
+    "reference_signal",
+    "reference_step",
     "regressor",
+    "source_record",
+    "source_value",
     "switching_sigma",
 ]

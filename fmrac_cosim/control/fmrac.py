@@ -1,22 +1,26 @@
 """The fuzzy model reference adaptive controller of Sections III–IV (docs/controllers.md).
 
-Per link ``i``: ``e_i = x_mi - x_i``, ``s_i = b_cᵀ P e_i``, ``E_i = e_iᵀ P e_i``,
-``z_i = [x1, x2, x3, x4, r_i]``, ``ξ_i`` the normalised firing strengths on ``q_i``;
-PI law (37) ``Θ_i = γ_iP s_i ξ_iᵀ z_iᵀ + φ_i``, ``u_fi = ξ_i Θ_i z_i``; the coupling bound
-(30)–(35) (a 2x2 solve for ``k_s``), the smoothed switching term (42) ``u_si`` and
-``u_i = u_fi + u_si``. Sampled data: :meth:`Fmrac.control` at ``t_k``, then
-:meth:`Fmrac.update` advances ``φ`` by one forward-Euler step with the sampled values.
+Per link ``i`` at a sample ``t_k``: ``e_i = x_mi - x_i``, ``s_i = b_cᵀ P e_i``, ``ξ_i`` the
+normalised firing strengths (6) on ``q_i``, ``z_i = [x1, x2, x3, x4, r_i]``; the PI law (37)
+``Θ_i = γ_iP s_i ξ_iᵀ z_iᵀ + φ_i``, ``u_fi = ξ_i Θ_i z_i`` (5); the coupling bound (30)–(35)
+(a 2x2 solve for ``k_s``), the switching term (42) and ``u_i = u_fi + u_si`` (11). Then
+:func:`adapt_link` advances ``φ_i`` (9) by one forward-Euler step with the sampled values.
+
+Compiled (numba) over arrays: ``phi`` (2, 3, 5) the state, ``p`` an :data:`FMRAC_RECORD`
+(:func:`fmrac_record`), ``x = [q1, dq1, q2, dq2]``, ``xm = [qm1, dqm1, qm2, dqm2]``,
+``r = [r1, r2]``, ``y`` the outputs in :data:`FMRAC_OUTPUTS` order. Sums run in plain order.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections import namedtuple
 
 import numpy as np
+from numba import njit
 
-from .membership import membership_function, normalised
-from .params import FmracBounds, FmracParams
+from .membership import firing_strengths, membership_code
+from .params import FmracParams, Pair, make_record
 from .reference_model import lyapunov_p_diag
 
 FMRAC_OUTPUTS = (
@@ -24,126 +28,137 @@ FMRAC_OUTPUTS = (
     "theta1_norm", "theta2_norm",
 )  # fmt: skip
 
+FMRAC_RECORD = np.dtype(
+    [
+        ("gamma_p", np.float64, 2),  # γ_iP of (8)
+        ("gamma_i", np.float64, 2),  # γ_iI of (9)
+        ("delta", np.float64, 2),  # σ_i = β_i = δ_i of (42)
+        ("P", np.float64, (2, 2)),  # solves (10)
+        ("b_lower", np.float64, 2),  # b_11, b_22
+        ("b_coupling", np.float64, 2),  # b̄_12, b̄_21
+        ("d_bar", np.float64, 2),
+        ("beta", np.float64, 2),  # β_ii(x) = beta_i |x4|
+        ("membership", np.int64),  # code of .membership
+        ("span", np.float64),
+        ("dead_zone", np.float64, 2),  # ε_i of (48)
+        ("coupling_bound", np.bool_),  # False: k_s = 0
+    ]
+)
 
-def coupling_bounds(
-    uf: tuple[float, float], g: tuple[float, float], bounds: FmracBounds
-) -> tuple[float, float]:
-    """``k_s`` solving ``[[b_11, -b̄_12], [-b̄_21, b_22]] k_s = v`` with ``v`` of (35)."""
-    b11, b22 = bounds.b_lower
-    c12, c21 = bounds.b_coupling
-    d1, d2 = bounds.d_bar
-    v1 = c12 * (abs(uf[1]) + g[1]) + b11 * d1 + b11 * g[0]
-    v2 = c21 * (abs(uf[0]) + g[0]) + b22 * d2 + b22 * g[1]
+# link i at a sample: s_i, g_i = β_ii/(2 b_ii²) E_i, ξ_i, z_i, u_fi, ‖Θ_i‖_F, φ_i adapts
+LinkSample = namedtuple("LinkSample", ("s", "g", "xi", "z", "uf", "theta_norm", "adapts"))
+
+
+def fmrac_record(params: FmracParams) -> np.ndarray:
+    """The parameter record of ``params``; ``P`` from scipy's Lyapunov solve (10)."""
+    b = params.bounds
+    return make_record(
+        FMRAC_RECORD,
+        gamma_p=params.gamma_p,
+        gamma_i=params.gamma_i,
+        delta=params.delta,
+        P=lyapunov_p_diag(params.model, params.lyapunov_q),
+        b_lower=b.b_lower,
+        b_coupling=b.b_coupling,
+        d_bar=b.d_bar,
+        beta=b.beta,
+        membership=membership_code(params.membership),
+        span=params.span,
+        dead_zone=params.dead_zone,
+        coupling_bound=params.coupling_bound,
+    )
+
+
+@njit(cache=True)
+def tracking_error(p, x, xm, i: int) -> tuple[float, float, float]:  # noqa: ANN001
+    """``e_i = x_mi - x_i``: ``(s_i = b_cᵀ P e_i, E_i = e_iᵀ P e_i, ‖e_i‖)``."""
+    e0, e1 = xm[2 * i] - x[2 * i], xm[2 * i + 1] - x[2 * i + 1]
+    P = p.P
+    s = P[1, 0] * e0 + P[1, 1] * e1
+    energy = e0 * (P[0, 0] * e0 + P[0, 1] * e1) + e1 * (P[1, 0] * e0 + P[1, 1] * e1)
+    return s, energy, math.hypot(e0, e1)
+
+
+@njit(cache=True)
+def fuzzy_output(p, phi, i: int, xi, z, s: float) -> Pair:  # noqa: ANN001
+    """``Θ_i = γ_iP s_i ξ_iᵀ z_iᵀ + φ_i`` (37), i.e. (7) with (8); ``(u_fi = ξ_i Θ_i z_i`` (5),
+    ``‖Θ_i‖_F)``."""
+    gain = p.gamma_p[i] * s
+    uf = 0.0
+    norm2 = 0.0
+    for j in range(3):
+        for k in range(5):
+            theta = gain * (xi[j] * z[k]) + phi[i, j, k]
+            uf += xi[j] * theta * z[k]
+            norm2 += theta * theta
+    return uf, math.sqrt(norm2)
+
+
+@njit(cache=True)
+def sample_link(p, phi, x, xm, r, i: int) -> LinkSample:  # noqa: ANN001
+    """Link ``i`` at the sample (``φ`` read, not changed)."""
+    s, energy, error_norm = tracking_error(p, x, xm, i)
+    xi = firing_strengths(p.membership, x[2 * i], p.span)  # (6), premise v_i = q_i
+    z = (x[0], x[1], x[2], x[3], r[i])  # z_i = [xᵀ, r_i]ᵀ
+    uf, theta_norm = fuzzy_output(p, phi, i, xi, z, s)
+    b_ii = p.b_lower[i]
+    g = p.beta[i] * abs(x[3]) / (2.0 * b_ii**2) * energy  # β_ii(x) / (2 b_ii²) e_iᵀ P e_i
+    return LinkSample(s, g, xi, z, uf, theta_norm, error_norm > p.dead_zone[i])
+
+
+@njit(cache=True)
+def coupling_bounds(p, uf: Pair, g: Pair) -> Pair:  # noqa: ANN001
+    """``k_s`` solving (34) with equality, ``[[b_11, -b̄_12], [-b̄_21, b_22]] k_s = v``, with
+    ``v`` of (35) (``β_ii/(2 b_ii) E_i = b_ii g_i``)."""
+    b11, b22 = p.b_lower[0], p.b_lower[1]
+    c12, c21 = p.b_coupling[0], p.b_coupling[1]
+    v1 = c12 * (abs(uf[1]) + g[1]) + b11 * p.d_bar[0] + b11 * g[0]
+    v2 = c21 * (abs(uf[0]) + g[0]) + b22 * p.d_bar[1] + b22 * g[1]
     det = b11 * b22 - c12 * c21
     return ((b22 * v1 + c12 * v2) / det, (c21 * v1 + b11 * v2) / det)
 
 
-class Fmrac:
-    """Two TS fuzzy controllers with PI adaptation; the state is ``phi`` (2 x 3 x 5)."""
+@njit(cache=True)
+def switching_term(p, i: int, link: LinkSample, other_bound: float) -> float:  # noqa: ANN001
+    """(42) with ``σ_i = β_i = δ_i`` and ``|u_j| <= U_j`` (30), ``j ≠ i``:
+    ``((1/b_ii) b̄_ij U_j + d̄_i) (1 + σ_i/β_i) s_i / (|s_i| + σ_i) + g_i``."""
+    sigma = beta = p.delta[i]
+    gain = (1.0 / p.b_lower[i]) * p.b_coupling[i] * other_bound + p.d_bar[i]
+    return gain * (1.0 + sigma / beta) * link.s / (abs(link.s) + sigma) + link.g
 
-    def __init__(self, params: FmracParams | None = None) -> None:
-        self.phi = np.zeros((2, 3, 5))
-        self._xi = np.zeros((2, 3))
-        self._z = np.zeros((2, 5))
-        self._xz = np.zeros((2, 3, 5))  # ξ_iᵀ z_iᵀ of the last sample
-        self._theta = np.zeros((2, 3, 5))
-        self._gain_p = np.zeros((2, 1, 1))  # γ_iP s_i of the last sample
-        self._s = [0.0, 0.0]
-        self._adapt = [True, True]
-        self._out = np.zeros(len(FMRAC_OUTPUTS))
-        self.params = params or FmracParams()
 
-    @property
-    def params(self) -> FmracParams:
-        return self._params
+@njit(cache=True)
+def fmrac_control(p, phi, x, xm, r, y) -> tuple[LinkSample, LinkSample]:  # noqa: ANN001
+    """``u_k`` (11) and the internals into ``y`` at a sample; returns both links' samples."""
+    link1 = sample_link(p, phi, x, xm, r, 0)
+    link2 = sample_link(p, phi, x, xm, r, 1)
+    uf, g = (link1.uf, link2.uf), (link1.g, link2.g)
+    ks = coupling_bounds(p, uf, g) if p.coupling_bound else (0.0, 0.0)
+    bound1 = abs(uf[0]) + ks[0] + g[0]  # U_1 of (30)
+    bound2 = abs(uf[1]) + ks[1] + g[1]
+    us1 = switching_term(p, 0, link1, bound2)
+    us2 = switching_term(p, 1, link2, bound1)
+    y[0], y[1], y[2], y[3], y[4], y[5] = uf[0] + us1, uf[1] + us2, uf[0], uf[1], us1, us2
+    y[6], y[7], y[8], y[9] = link1.s, link2.s, ks[0], ks[1]
+    y[10], y[11] = link1.theta_norm, link2.theta_norm
+    return link1, link2
 
-    @params.setter
-    def params(self, params: FmracParams) -> None:
-        """Replace the parameters (e.g. between steps); the adaptive state ``phi`` is kept."""
-        self._params = params
-        self.P = lyapunov_p_diag(params.model, params.lyapunov_q)
-        self._p_entries = tuple(float(v) for v in self.P.ravel())
-        self._membership = membership_function(params.membership)
 
-    def reset(self) -> None:
-        """``φ_i(0) = 0``: no prior knowledge."""
-        self.phi[:] = 0.0
+@njit(cache=True)
+def adapt_link(p, phi, i: int, link: LinkSample, h: float) -> None:  # noqa: ANN001
+    """``φ_i ← φ_i + h γ_iI s_i ξ_iᵀ z_iᵀ``: (9) by one forward-Euler step of length ``h``;
+    frozen while ``‖e_i‖ <= ε_i`` (the dead zone (48))."""
+    if not link.adapts:
+        return
+    a = h * p.gamma_i[i] * link.s
+    for j in range(3):
+        for k in range(5):
+            phi[i, j, k] += a * (link.xi[j] * link.z[k])
 
-    def control(self, x: Sequence[float], xm: Sequence[float], r: Sequence[float]) -> np.ndarray:
-        """``u_k`` and the internals at a sample, in :data:`FMRAC_OUTPUTS` order.
 
-        ``x = [q1, dq1, q2, dq2]``, ``xm = [qm1, dqm1, qm2, dqm2]``, ``r = [r1, r2]``. The
-        returned array is reused by the next call: copy it to keep it.
-        """
-        p = self._params
-        xs = np.asarray(x, dtype=float).tolist()
-        xms = np.asarray(xm, dtype=float).tolist()
-        rs = np.asarray(r, dtype=float).tolist()
-        energy = [self._sample_link(i, xs, xms) for i in (0, 1)]
-        self._z[:, :4] = xs
-        self._z[:, 4] = rs
-        np.multiply(self._xi[:, :, None], self._z[:, None, :], out=self._xz)
-        xi_phi_z = np.einsum("ijk,ijk->i", self._xz, self.phi).tolist()
-        self._gain_p[:, 0, 0] = (p.gamma_p[0] * self._s[0], p.gamma_p[1] * self._s[1])
-        np.multiply(self._xz, self._gain_p, out=self._theta)
-        self._theta += self.phi
-        theta_norm = np.sqrt(np.einsum("ijk,ijk->i", self._theta, self._theta)).tolist()
-        x_x = xs[0] * xs[0] + xs[1] * xs[1] + xs[2] * xs[2] + xs[3] * xs[3]
-        uf, g = [0.0, 0.0], [0.0, 0.0]
-        for i in (0, 1):
-            xi = self._xi[i].tolist()
-            xi_xi = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]
-            uf[i] = p.gamma_p[i] * self._s[i] * xi_xi * (x_x + rs[i] * rs[i]) + xi_phi_z[i]
-            b_ii = p.bounds.b_lower[i]
-            g[i] = p.bounds.beta[i] * abs(xs[3]) / (2.0 * b_ii**2) * energy[i]
-        ks = (0.0, 0.0)
-        if p.coupling_bound:
-            ks = coupling_bounds((uf[0], uf[1]), (g[0], g[1]), p.bounds)
-        us = self._switching_terms(uf, g, ks)
-        self._out[:] = (
-            uf[0] + us[0], uf[1] + us[1], uf[0], uf[1], us[0], us[1],
-            self._s[0], self._s[1], ks[0], ks[1], theta_norm[0], theta_norm[1],
-        )  # fmt: skip
-        return self._out
-
-    def _sample_link(self, i: int, x: list[float], xm: list[float]) -> float:
-        """Store ``s_i``, ``ξ_i`` and the dead-zone flag of link ``i``; return ``E_i``."""
-        p00, p01, p10, p11 = self._p_entries
-        e0, e1 = xm[2 * i] - x[2 * i], xm[2 * i + 1] - x[2 * i + 1]
-        self._s[i] = p10 * e0 + p11 * e1
-        self._xi[i] = normalised(self._membership(x[2 * i], self._params.span))
-        self._adapt[i] = math.hypot(e0, e1) > self._params.dead_zone[i]
-        return e0 * (p00 * e0 + p01 * e1) + e1 * (p10 * e0 + p11 * e1)
-
-    def _switching_terms(
-        self, uf: list[float], g: list[float], ks: tuple[float, float]
-    ) -> tuple[float, float]:
-        """Smoothed switching (42) with ``σ_i = β_i = δ_i``; ``U_j = |u_fj| + k_sj + g_j``."""
-        p = self._params
-        b11, b22 = p.bounds.b_lower
-        c12, c21 = p.bounds.b_coupling
-        d1, d2 = p.bounds.d_bar
-        u1_bound = abs(uf[0]) + ks[0] + g[0]
-        u2_bound = abs(uf[1]) + ks[1] + g[1]
-        us = []
-        for s, gain, gi, delta in (
-            (self._s[0], (1.0 / b11) * c12 * u2_bound + d1, g[0], p.delta[0]),
-            (self._s[1], (1.0 / b22) * c21 * u1_bound + d2, g[1], p.delta[1]),
-        ):
-            sigma = beta = delta
-            us.append(gain * (1.0 + sigma / beta) * s / (abs(s) + sigma) + gi)
-        return (us[0], us[1])
-
-    def update(self, h: float) -> None:
-        """``φ_i ← φ_i + h γ_iI s_i ξ_iᵀ z_iᵀ`` with the last sample (skipped in the dead zone)."""
-        for i in (0, 1):
-            if self._adapt[i]:
-                self.phi[i] += (h * self._params.gamma_i[i] * self._s[i]) * self._xz[i]
-
-    def step(
-        self, x: Sequence[float], xm: Sequence[float], r: Sequence[float], h: float
-    ) -> np.ndarray:
-        """:meth:`control` then :meth:`update`; returns a copy of the outputs."""
-        out = self.control(x, xm, r).copy()
-        self.update(h)
-        return out
+@njit(cache=True)
+def fmrac_step(p, phi, x, xm, r, y, h: float) -> None:  # noqa: ANN001
+    """One sample: :func:`fmrac_control`, then ``φ`` advanced over ``h``."""
+    link1, link2 = fmrac_control(p, phi, x, xm, r, y)
+    adapt_link(p, phi, 0, link1, h)
+    adapt_link(p, phi, 1, link2, h)

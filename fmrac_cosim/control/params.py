@@ -1,7 +1,8 @@
 """Typed, frozen parameter sets with the paper's values as defaults (docs/controllers.md).
 
 Pairs are per link ``(link 1, link 2)``. Every dataclass accepts a scalar where a pair is
-expected (the same value for both links) and raises ``ValueError`` naming the field.
+expected (the same value for both links) and raises ``ValueError`` naming the field. The
+compiled laws read them as numpy records (:func:`make_record`; each law module has its own).
 """
 
 from __future__ import annotations
@@ -11,11 +12,26 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
-from .membership import MEMBERSHIP_FUNCTIONS
+import numpy as np
 
 Pair = tuple[float, float]
 
-MEMBERSHIP_KINDS = tuple(MEMBERSHIP_FUNCTIONS)  # the shapes of .membership
+MEMBERSHIP_KINDS = ("triangular", "gaussian", "trapezoidal")  # the shapes of .membership
+
+
+def make_record(dtype: np.dtype, **fields: Any) -> np.ndarray:
+    """A one-element structured array of ``dtype`` with ``fields`` set by name (others 0).
+
+    numba reads it as a record (``p.gamma_p[0]``, ``p.P[1, 0]``); in Python pass ``record[0]``
+    to a compiled law, or read it as ``record.view(np.recarray)[0]``.
+    """
+    unknown = set(fields) - set(dtype.names or ())
+    if unknown:
+        raise TypeError(f"record fields {sorted(unknown)}: expected names of {dtype.names}")
+    record = np.zeros(1, dtype)
+    for name, value in fields.items():
+        record[name] = value
+    return record
 
 
 # -- coercion helpers (shared with the slaves, which map flat YAML values onto these) --------

@@ -3,31 +3,64 @@
 ``ẽ = q - q_d``, ``dq_r = dq_d - Λ ẽ``, ``ddq_r = ddq_d - Λ ẽ̇``, ``S = ẽ̇ + Λ ẽ``;
 ``u = Y θ̂ + F_v(dq) - K_d S - d0 ∘ sat(S/δ)`` and ``θ̂ ← θ̂ + h (-Γ Yᵀ S - σ Γ θ̂)`` with
 Ioannou's switching σ; ``θ = (m1, m2)``, the reference model gives ``q_d, dq_d, ddq_d``.
+
+Compiled (numba) over arrays: ``theta = [m1_hat, m2_hat]`` the state, ``p`` a
+:data:`RAC_RECORD` (:func:`rac_record`), ``x = [q1, dq1, q2, dq2]``,
+``xm = [qm1, dqm1, qm2, dqm2]`` (``q_d, dq_d``), ``ddqm = [ddqm1, ddqm2]`` (``ddq_d``), ``y``
+the outputs in :data:`RAC_OUTPUTS` order.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
 import numpy as np
+from numba import njit
 
-from .params import PlantKnowns, RacParams
+from .params import Pair, RacParams, make_record
 
 RAC_OUTPUTS = ("tau1", "tau2", "S1", "S2", "m1_hat", "m2_hat")
+
+RAC_RECORD = np.dtype(
+    [
+        ("lam", np.float64, 2),  # Λ = diag(lam)
+        ("kd", np.float64, 2),  # K_d = diag(kd)
+        ("gamma", np.float64, 2),  # Γ = diag(gamma)
+        ("d0", np.float64, 2),
+        ("delta", np.float64, 2),
+        ("sigma0", np.float64),
+        ("M0", np.float64),
+        ("l", np.float64),  # the plant knowns (49)
+        ("g", np.float64),
+        ("kv", np.float64, 2),  # F_v(dq) = kv ∘ dq
+    ]
+)
 
 Regressor = tuple[float, float, float, float]  # (Y11, Y12, Y21, Y22), columns (m1, m2)
 
 
-def regressor(
-    q: Sequence[float],
-    dq: Sequence[float],
-    dq_r: Sequence[float],
-    ddq_r: Sequence[float],
-    plant: PlantKnowns,
-) -> Regressor:
+def rac_record(params: RacParams) -> np.ndarray:
+    """The parameter record of ``params`` (``theta0`` is the state's initial value)."""
+    plant = params.plant
+    return make_record(
+        RAC_RECORD,
+        lam=params.lam,
+        kd=params.kd,
+        gamma=params.gamma,
+        d0=params.d0,
+        delta=params.delta,
+        sigma0=params.sigma0,
+        M0=params.M0,
+        l=plant.l,
+        g=plant.g,
+        kv=(plant.kv1, plant.kv2),
+    )
+
+
+@njit(cache=True)
+def regressor(p, q: Pair, dq: Pair, dq_r: Pair, ddq_r: Pair) -> Regressor:  # noqa: ANN001
     """``Y`` with ``Y θ = D(q; θ) ddq_r + C(q, dq; θ) dq_r + G(q; θ)`` for the arm (49)."""
-    l2, gl = plant.l**2, plant.g * plant.l
+    l2, gl = p.l**2, p.g * p.l
     c1, c2, s2 = math.cos(q[0]), math.cos(q[1]), math.sin(q[1])
     c12 = math.cos(q[0] + q[1])
     y11 = l2 / 3.0 * ddq_r[0] + gl * c1 / 2.0
@@ -46,6 +79,7 @@ def regressor(
     return (y11, y12, 0.0, y22)
 
 
+@njit(cache=True)
 def switching_sigma(theta_norm: float, sigma0: float, m0: float) -> float:
     """Ioannou's switching σ: 0 below ``M0``, linear up to ``σ0`` at ``2 M0``, then ``σ0``."""
     if theta_norm < m0:
@@ -55,69 +89,43 @@ def switching_sigma(theta_norm: float, sigma0: float, m0: float) -> float:
     return sigma0
 
 
-def _sat(v: float) -> float:
+@njit(cache=True)
+def sat(v: float) -> float:
+    """``clip(v, -1, 1)``."""
     return min(max(v, -1.0), 1.0)
 
 
-class Rac:
-    """The RAC; its state is ``theta = [m1_hat, m2_hat]``, ``θ̂(0) = params.theta0``."""
+@njit(cache=True)
+def rac_control(p, theta, x, xm, ddqm, y) -> tuple[Regressor, Pair]:  # noqa: ANN001
+    """``u_k`` (52) and the internals into ``y`` (``m_hat``: the θ̂ used); returns ``(Y, S)``."""
+    q, dq = (x[0], x[2]), (x[1], x[3])
+    e = (q[0] - xm[0], q[1] - xm[2])  # ẽ = q - q_d
+    de = (dq[0] - xm[1], dq[1] - xm[3])
+    dq_r = (xm[1] - p.lam[0] * e[0], xm[3] - p.lam[1] * e[1])
+    ddq_r = (ddqm[0] - p.lam[0] * de[0], ddqm[1] - p.lam[1] * de[1])
+    s = (dq[0] - dq_r[0], dq[1] - dq_r[1])  # S = ẽ̇ + Λ ẽ
+    yr = regressor(p, q, dq, dq_r, ddq_r)
+    m1, m2 = theta[0], theta[1]
+    for i in range(2):
+        y_theta = yr[2 * i] * m1 + yr[2 * i + 1] * m2
+        y[i] = y_theta + p.kv[i] * dq[i] - p.kd[i] * s[i] - p.d0[i] * sat(s[i] / p.delta[i])
+        y[2 + i] = s[i]
+    y[4], y[5] = m1, m2
+    return yr, s
 
-    def __init__(self, params: RacParams | None = None) -> None:
-        self.params = params or RacParams()
-        self.theta = np.array(self.params.theta0, dtype=float)
-        self._y: Regressor = (0.0, 0.0, 0.0, 0.0)
-        self._s = (0.0, 0.0)
-        self._out = np.zeros(len(RAC_OUTPUTS))
 
-    def reset(self) -> None:
-        """``θ̂ = θ0``."""
-        self.theta[:] = self.params.theta0
+@njit(cache=True)
+def rac_adapt(p, theta, yr: Regressor, s: Pair, h: float) -> None:  # noqa: ANN001
+    """``θ̂ ← θ̂ + h (-Γ Yᵀ S - σ Γ θ̂)`` (53) by one forward-Euler step, from the sample."""
+    m1, m2 = theta[0], theta[1]
+    sigma = switching_sigma(math.hypot(m1, m2), p.sigma0, p.M0)
+    g1, g2 = p.gamma[0], p.gamma[1]
+    theta[0] = m1 + h * (-g1 * (yr[0] * s[0] + yr[2] * s[1]) - sigma * g1 * m1)
+    theta[1] = m2 + h * (-g2 * (yr[1] * s[0] + yr[3] * s[1]) - sigma * g2 * m2)
 
-    def control(self, x: Sequence[float], xm: Sequence[float], ddqm: Sequence[float]) -> np.ndarray:
-        """``u_k`` and internals in :data:`RAC_OUTPUTS` order (``m_hat``: the θ̂ used).
 
-        ``x = [q1, dq1, q2, dq2]``, ``xm = [qm1, dqm1, qm2, dqm2]`` (``q_d, dq_d``),
-        ``ddqm = [ddqm1, ddqm2]`` (``ddq_d``). The returned array is reused by the next call.
-        """
-        p = self.params
-        q1, dq1, q2, dq2 = np.asarray(x, dtype=float).tolist()
-        qd1, dqd1, qd2, dqd2 = np.asarray(xm, dtype=float).tolist()
-        ddqd1, ddqd2 = np.asarray(ddqm, dtype=float).tolist()
-        lam1, lam2 = p.lam
-        e1, e2 = q1 - qd1, q2 - qd2
-        de1, de2 = dq1 - dqd1, dq2 - dqd2
-        dqr = (dqd1 - lam1 * e1, dqd2 - lam2 * e2)
-        ddqr = (ddqd1 - lam1 * de1, ddqd2 - lam2 * de2)
-        s1, s2 = dq1 - dqr[0], dq2 - dqr[1]
-        y = regressor((q1, q2), (dq1, dq2), dqr, ddqr, p.plant)
-        m1, m2 = self.theta.tolist()
-        tau1 = (
-            y[0] * m1 + y[1] * m2 + p.plant.kv1 * dq1 - p.kd[0] * s1
-            - p.d0[0] * _sat(s1 / p.delta[0])
-        )  # fmt: skip
-        tau2 = (
-            y[2] * m1 + y[3] * m2 + p.plant.kv2 * dq2 - p.kd[1] * s2
-            - p.d0[1] * _sat(s2 / p.delta[1])
-        )  # fmt: skip
-        self._y, self._s = y, (s1, s2)
-        self._out[:] = (tau1, tau2, s1, s2, m1, m2)
-        return self._out
-
-    def update(self, h: float) -> None:
-        """``θ̂ ← θ̂ + h (-Γ Yᵀ S - σ Γ θ̂)`` with the last sample's ``Y``, ``S`` and ``θ̂``."""
-        p = self.params
-        y11, y12, y21, y22 = self._y
-        s1, s2 = self._s
-        m1, m2 = self.theta.tolist()
-        sigma = switching_sigma(math.hypot(m1, m2), p.sigma0, p.M0)
-        g1, g2 = p.gamma
-        self.theta[0] = m1 + h * (-g1 * (y11 * s1 + y21 * s2) - sigma * g1 * m1)
-        self.theta[1] = m2 + h * (-g2 * (y12 * s1 + y22 * s2) - sigma * g2 * m2)
-
-    def step(
-        self, x: Sequence[float], xm: Sequence[float], ddqm: Sequence[float], h: float
-    ) -> np.ndarray:
-        """:meth:`control` then :meth:`update`; returns a copy of the outputs."""
-        out = self.control(x, xm, ddqm).copy()
-        self.update(h)
-        return out
+@njit(cache=True)
+def rac_step(p, theta, x, xm, ddqm, y, h: float) -> None:  # noqa: ANN001
+    """One sample: :func:`rac_control`, then ``θ̂`` advanced over ``h``."""
+    yr, s = rac_control(p, theta, x, xm, ddqm, y)
+    rac_adapt(p, theta, yr, s, h)

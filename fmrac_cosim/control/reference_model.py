@@ -1,22 +1,24 @@
 """The reference models (2) of both links and the Lyapunov matrix P of (10).
 
 Each link ``i`` follows ``d/dt [qm_i, dqm_i] = A_m [qm_i, dqm_i] + b_m r_i(t)`` with
-``A_m = [[0, 1], [-a0, -a1]]``, ``b_m = [0, b]``. :class:`ReferenceModel` integrates both over
+``A_m = [[0, 1], [-a0, -a1]]``, ``b_m = [0, b]``. :func:`reference_step` integrates both over
 ``[t, t + h]`` by classical RK4 with ``substeps`` sub-steps, evaluating ``r(t)`` at every stage
-time (the input is continuous inside the step, not held).
+time (the input is continuous inside the step, not held). Compiled (numba) over the state
+``xm = [qm1, dqm1, qm2, dqm2]`` and a :data:`REFERENCE_RECORD` (:func:`reference_record`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-
 import numpy as np
+from numba import njit
 from scipy.linalg import solve_continuous_lyapunov
 
-from .params import Pair, ReferenceModelParams
+from .params import Pair, ReferenceModelParams, make_record
+from .signals import SIGNAL_FIELDS, Signal, TrackingSignal, reference_signal
 
-# r(times) -> array (2, len(times)) of the two links' reference inputs
-SignalFunction = Callable[[np.ndarray], np.ndarray]
+REFERENCE_RECORD = np.dtype(
+    [("a_m", np.float64, 2), ("b_m", np.float64), ("substeps", np.int64), *SIGNAL_FIELDS]
+)
 
 
 def companion_matrices(params: ReferenceModelParams) -> tuple[np.ndarray, np.ndarray]:
@@ -40,65 +42,70 @@ def lyapunov_p_diag(params: ReferenceModelParams, q_diag: Pair) -> np.ndarray:
     return lyapunov_p(a_m, np.diag(q_diag))
 
 
-class ReferenceModel:
-    """Both links' reference models; ``state = [qm1, dqm1, qm2, dqm2]``, ``x_m(0) = 0``."""
+def reference_record(
+    model: ReferenceModelParams | None = None,
+    signal: Signal | None = None,
+    substeps: int = 10,
+) -> np.ndarray:
+    """The parameter record of the reference models ``model`` driven by ``signal``."""
+    model = model or ReferenceModelParams()
+    fields = (signal or TrackingSignal()).fields()
+    return make_record(REFERENCE_RECORD, a_m=model.a_m, b_m=model.b_m, substeps=substeps, **fields)
 
-    def __init__(self, params: ReferenceModelParams | None = None, substeps: int = 10) -> None:
-        self.params = params or ReferenceModelParams()
-        self.substeps = substeps
-        self.state = np.zeros(4)
 
-    @property
-    def substeps(self) -> int:
-        """RK4 sub-steps per :meth:`advance`."""
-        return self._substeps
+@njit(cache=True)
+def derivative(p, q: float, dq: float, r: float) -> Pair:  # noqa: ANN001
+    """(2) for one link: ``d/dt [qm, dqm] = [dqm, -a0 qm - a1 dqm + b r]``."""
+    return dq, -p.a_m[0] * q - p.a_m[1] * dq + p.b_m * r
 
-    @substeps.setter
-    def substeps(self, value: int) -> None:
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"parameter 'substeps': expected an integer >= 1, got {value!r}")
-        self._substeps = value
 
-    def reset(self, state: Sequence[float] = (0.0, 0.0, 0.0, 0.0)) -> None:
-        """Set ``[qm1, dqm1, qm2, dqm2]``."""
-        self.state[:] = state
+@njit(cache=True)
+def rk4_substep(p, q, dq, hs, r0, rh, r1) -> Pair:  # noqa: ANN001
+    """One RK4 substep of length ``hs`` of one link; ``r`` at its start, middle and end."""
+    half = 0.5 * hs
+    k1q, k1v = derivative(p, q, dq, r0)
+    k2q, k2v = derivative(p, q + half * k1q, dq + half * k1v, rh)
+    k3q, k3v = derivative(p, q + half * k2q, dq + half * k2v, rh)
+    k4q, k4v = derivative(p, q + hs * k3q, dq + hs * k3v, r1)
+    q = q + hs / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
+    dq = dq + hs / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+    return q, dq
 
-    def acceleration(self, r: Sequence[float]) -> tuple[float, float]:
-        """``ddqm_i = -a0 qm_i - a1 dqm_i + b r_i`` at the current state and input ``r``."""
-        a0, a1 = self.params.a_m
-        b = self.params.b_m
-        qm1, dqm1, qm2, dqm2 = self.state.tolist()
-        return (-a0 * qm1 - a1 * dqm1 + b * r[0], -a0 * qm2 - a1 * dqm2 + b * r[1])
 
-    def stage_times(self, t: float, h: float) -> np.ndarray:
-        """The ``2 substeps + 1`` times RK4 evaluates ``r`` at: ``t + j h / (2 substeps)``."""
-        n2 = 2 * self.substeps
-        return t + h * (np.arange(n2 + 1) / n2)
+@njit(cache=True)
+def stage_time(t: float, h: float, j: int, substeps: int) -> float:
+    """The ``j``-th of the ``2 substeps + 1`` times RK4 evaluates ``r`` at in ``[t, t + h]``."""
+    return t + h * (j / (2 * substeps))
 
-    def advance(self, t: float, h: float, signal: SignalFunction) -> np.ndarray:
-        """Integrate from ``t`` to ``t + h``; return ``r`` at the stage times, shape (2, 2n+1)."""
-        r_stages = np.asarray(signal(self.stage_times(t, h)), dtype=float)
-        hs = h / self.substeps
-        for link in (0, 1):
-            q, dq = self.state[2 * link], self.state[2 * link + 1]
-            q, dq = self._rk4_link(float(q), float(dq), r_stages[link].tolist(), hs)
-            self.state[2 * link], self.state[2 * link + 1] = q, dq
-        return r_stages
 
-    def _rk4_link(self, q: float, dq: float, r: list[float], hs: float) -> tuple[float, float]:
-        """RK4 sub-steps of one link; ``r[2j], r[2j+1], r[2j+2]``: start, middle, end of step j."""
-        a0, a1 = self.params.a_m
-        b = self.params.b_m
-        half = 0.5 * hs
-        for j in range(self.substeps):
-            r0, rh, r1 = r[2 * j], r[2 * j + 1], r[2 * j + 2]
-            k1q, k1v = dq, -a0 * q - a1 * dq + b * r0
-            q2, v2 = q + half * k1q, dq + half * k1v
-            k2q, k2v = v2, -a0 * q2 - a1 * v2 + b * rh
-            q3, v3 = q + half * k2q, dq + half * k2v
-            k3q, k3v = v3, -a0 * q3 - a1 * v3 + b * rh
-            q4, v4 = q + hs * k3q, dq + hs * k3v
-            k4q, k4v = v4, -a0 * q4 - a1 * v4 + b * r1
-            q = q + hs / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
-            dq = dq + hs / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
-        return q, dq
+@njit(cache=True)
+def reference_outputs(p, xm, r: Pair, y) -> None:  # noqa: ANN001
+    """``y = [qm1, dqm1, qm2, dqm2, r1, r2, ddqm1, ddqm2]`` at the state ``xm`` and input ``r``."""
+    for i in range(2):
+        y[2 * i] = xm[2 * i]
+        y[2 * i + 1] = xm[2 * i + 1]
+        y[4 + i] = r[i]
+        y[6 + i] = derivative(p, xm[2 * i], xm[2 * i + 1], r[i])[1]
+
+
+@njit(cache=True)
+def reference_outputs_at(p, xm, t: float, y) -> None:  # noqa: ANN001
+    """The outputs at time ``t`` (``r(t)`` of the record's signal) into ``y``."""
+    reference_outputs(p, xm, reference_signal(p, t), y)
+
+
+@njit(cache=True)
+def reference_step(p, xm, y, t: float, h: float) -> None:  # noqa: ANN001
+    """Both links from ``t`` to ``t + h`` (RK4, ``p.substeps`` substeps, ``r`` at each stage
+    time, in time order); then the outputs at ``t + h`` into ``y``."""
+    n = p.substeps
+    hs = h / n
+    r0 = reference_signal(p, stage_time(t, h, 0, n))
+    for j in range(n):
+        rh = reference_signal(p, stage_time(t, h, 2 * j + 1, n))
+        r1 = reference_signal(p, stage_time(t, h, 2 * j + 2, n))
+        for i in range(2):
+            q, dq = rk4_substep(p, xm[2 * i], xm[2 * i + 1], hs, r0[i], rh[i], r1[i])
+            xm[2 * i], xm[2 * i + 1] = q, dq
+        r0 = r1
+    reference_outputs(p, xm, r0, y)

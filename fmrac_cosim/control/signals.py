@@ -1,5 +1,10 @@
-"""Reference inputs ``r(t) = (r1(t), r2(t))``, vectorised: ``signal(times) -> (2, len(times))``.
+"""Reference inputs ``r(t) = (r1(t), r2(t))``, and the signal source's one output ``y(t)``.
 
+A signal is described by a validated object (:class:`TrackingSignal`, :class:`StepSignal`,
+:class:`SumOfSines`, :class:`TableSignal`) whose ``fields()`` fill the signal part
+(:data:`SIGNAL_FIELDS`) of the reference model's parameter record; :func:`reference_signal`
+(compiled) evaluates the record's signal at one time. A table stays in its object's array:
+the record holds its address (keep the object alive while the record is used).
 Frequencies are angular (rad/s), as in the paper's ``sin(t/2)``.
 """
 
@@ -8,10 +13,28 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numba import carray, njit, types
+from numba.extending import intrinsic
 
-from .params import Pair, as_number, as_pair
+from .params import Pair, as_number, as_pair, make_record
+
+TRACKING, STEP, SINES, TABLE = range(4)  # signal codes
+MAX_SINES = 16  # sines per link of a SumOfSines
+
+SIGNAL_FIELDS = [
+    ("signal", np.int64),  # TRACKING, STEP, SINES or TABLE
+    ("amplitude", np.float64, 2),  # step
+    ("step_time", np.float64),
+    ("sine_count", np.int64, 2),  # sines per link
+    ("sine_amplitude", np.float64, (2, MAX_SINES)),
+    ("sine_frequency", np.float64, (2, MAX_SINES)),
+    ("sine_phase", np.float64, (2, MAX_SINES)),
+    ("table_address", np.int64),  # of a (3, table_rows) float64 array: times, r1, r2
+    ("table_rows", np.int64),
+]
 
 
 @dataclass(frozen=True)
@@ -19,11 +42,8 @@ class TrackingSignal:
     """The paper's tracking inputs: ``r1 = π(sin(t/2) + 0.1 sin 2t)``,
     ``r2 = π(0.5 sin t + 0.1 sin 3t)``."""
 
-    def __call__(self, t: np.ndarray) -> np.ndarray:
-        t = np.asarray(t, dtype=float)
-        r1 = math.pi * (np.sin(t / 2) + 0.1 * np.sin(2 * t))
-        r2 = math.pi * (0.5 * np.sin(t) + 0.1 * np.sin(3 * t))
-        return np.vstack([r1, r2])
+    def fields(self) -> dict[str, Any]:
+        return {"signal": TRACKING}
 
 
 @dataclass(frozen=True)
@@ -37,9 +57,8 @@ class StepSignal:
         object.__setattr__(self, "amplitude", as_pair("amplitude", self.amplitude))
         object.__setattr__(self, "step_time", as_number("step_time", self.step_time))
 
-    def __call__(self, t: np.ndarray) -> np.ndarray:
-        on = (np.asarray(t, dtype=float) >= self.step_time).astype(float)
-        return np.vstack([self.amplitude[0] * on, self.amplitude[1] * on])
+    def fields(self) -> dict[str, Any]:
+        return {"signal": STEP, "amplitude": self.amplitude, "step_time": self.step_time}
 
 
 @dataclass(frozen=True)
@@ -67,15 +86,20 @@ class SumOfSines:
         object.__setattr__(self, "frequencies", frequencies)
         object.__setattr__(self, "phases", phases)
 
-    def __call__(self, t: np.ndarray) -> np.ndarray:
-        t = np.asarray(t, dtype=float)
-        rows = []
-        for amps, freqs, phases in zip(self.amplitudes, self.frequencies, self.phases or ()):
-            row = np.zeros_like(t)
-            for a, w, p in zip(amps, freqs, phases):
-                row = row + a * np.sin(w * t + p)
-            rows.append(row)
-        return np.vstack(rows)
+    def fields(self) -> dict[str, Any]:
+        def padded(rows: Sequence[Sequence[float]]) -> np.ndarray:
+            table = np.zeros((2, MAX_SINES))
+            for i, row in enumerate(rows):
+                table[i, : len(row)] = row
+            return table
+
+        return {
+            "signal": SINES,
+            "sine_count": [len(link) for link in self.amplitudes],
+            "sine_amplitude": padded(self.amplitudes),
+            "sine_frequency": padded(self.frequencies),
+            "sine_phase": padded(self.phases or ()),
+        }
 
 
 class TableSignal:
@@ -85,27 +109,31 @@ class TableSignal:
     """
 
     def __init__(self, times: Sequence[float], values: Sequence[Sequence[float]]) -> None:
-        self.times = np.asarray(times, dtype=float)
-        self.values = np.asarray(values, dtype=float)
-        if self.times.ndim != 1 or self.times.size < 1:
+        times_array = np.asarray(times, dtype=float)
+        values_array = np.asarray(values, dtype=float)
+        if times_array.ndim != 1 or times_array.size < 1:
             raise ValueError("parameter 'file': expected a table with at least one row")
-        if self.values.shape != (2, self.times.size):
+        if values_array.shape != (2, times_array.size):
             raise ValueError(
-                f"parameter 'file': expected values of shape (2, {self.times.size}), "
-                f"got {self.values.shape}"
+                f"parameter 'file': expected values of shape (2, {times_array.size}), "
+                f"got {values_array.shape}"
             )
-        if not (np.all(np.isfinite(self.times)) and np.all(np.isfinite(self.values))):
+        if not (np.all(np.isfinite(times_array)) and np.all(np.isfinite(values_array))):
             raise ValueError("parameter 'file': expected finite numbers in the table")
-        if np.any(np.diff(self.times) <= 0):
+        if np.any(np.diff(times_array) <= 0):
             raise ValueError("parameter 'file': expected strictly increasing times")
+        self.data = np.ascontiguousarray(np.vstack([times_array, values_array]))
 
-    def __call__(self, t: np.ndarray) -> np.ndarray:
-        t = np.asarray(t, dtype=float)
-        return np.vstack([np.interp(t, self.times, row) for row in self.values])
+    def fields(self) -> dict[str, Any]:
+        rows = self.data.shape[1]
+        return {"signal": TABLE, "table_address": self.data.ctypes.data, "table_rows": rows}
+
+
+Signal = TrackingSignal | StepSignal | SumOfSines | TableSignal
 
 
 def _per_link(name: str, value: object) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """Two lists of numbers (a number stands for a one-element list)."""
+    """Two lists of at most MAX_SINES numbers (a number stands for a one-element list)."""
     if not isinstance(value, (list, tuple)) or len(value) != 2:
         raise ValueError(
             f"parameter {name!r}: expected a list of 2 lists (per link), got {value!r}"
@@ -119,4 +147,112 @@ def _per_link(name: str, value: object) -> tuple[tuple[float, ...], tuple[float,
             raise ValueError(
                 f"parameter {name!r}: expected a list of 2 lists of numbers, got {value!r}"
             ) from None
+        if len(items) > MAX_SINES:
+            raise ValueError(
+                f"parameter {name!r}: expected at most {MAX_SINES} entries per link, "
+                f"got {len(items)}"
+            )
     return (links[0], links[1])
+
+
+# -- r(t), compiled -------------------------------------------------------------------------
+@intrinsic
+def _f64_pointer(typingctx, address):  # noqa: ANN001, ANN202
+    """An integer address as a ``double *`` (the table a record points to)."""
+    if not isinstance(address, types.Integer):
+        return None
+    pointer = types.CPointer(types.float64)
+
+    def codegen(context, builder, signature, args):  # noqa: ANN001, ANN202
+        return builder.inttoptr(args[0], context.get_value_type(pointer))
+
+    return pointer(address), codegen
+
+
+@njit(cache=True)
+def tracking(t: float) -> Pair:
+    """``r1 = π(sin(t/2) + 0.1 sin 2t)``, ``r2 = π(0.5 sin t + 0.1 sin 3t)``."""
+    r1 = math.pi * (math.sin(t / 2) + 0.1 * math.sin(2 * t))
+    r2 = math.pi * (0.5 * math.sin(t) + 0.1 * math.sin(3 * t))
+    return (r1, r2)
+
+
+@njit(cache=True)
+def step(p, t: float) -> Pair:  # noqa: ANN001
+    """``r_i = amplitude_i`` from ``step_time`` on, else 0."""
+    on = 1.0 if t >= p.step_time else 0.0
+    return (p.amplitude[0] * on, p.amplitude[1] * on)
+
+
+@njit(cache=True)
+def _sines_of_link(p, i: int, t: float) -> float:  # noqa: ANN001
+    total = 0.0
+    for k in range(p.sine_count[i]):
+        total += p.sine_amplitude[i, k] * math.sin(p.sine_frequency[i, k] * t + p.sine_phase[i, k])
+    return total
+
+
+@njit(cache=True)
+def sines(p, t: float) -> Pair:  # noqa: ANN001
+    """``r_i = Σ_k a_ik sin(w_ik t + φ_ik)``, summed in order."""
+    return (_sines_of_link(p, 0, t), _sines_of_link(p, 1, t))
+
+
+@njit(cache=True)
+def table(p, t: float) -> Pair:  # noqa: ANN001
+    """Linear interpolation in the record's table, the end values held outside it."""
+    data = carray(_f64_pointer(p.table_address), (3, p.table_rows))
+    return (np.interp(t, data[0], data[1]), np.interp(t, data[0], data[2]))
+
+
+@njit(cache=True)
+def reference_signal(p, t: float) -> Pair:  # noqa: ANN001
+    """``r(t)`` of the signal the record ``p`` (signal fields) describes."""
+    if p.signal == STEP:
+        return step(p, t)
+    if p.signal == SINES:
+        return sines(p, t)
+    if p.signal == TABLE:
+        return table(p, t)
+    return tracking(t)
+
+
+# -- the signal source ----------------------------------------------------------------------
+SOURCE_KINDS = ("constant", "step", "sine")
+SOURCE_CONSTANT, SOURCE_STEP, SOURCE_SINE = range(3)  # codes: positions in SOURCE_KINDS
+SOURCE_RECORD = np.dtype(
+    [
+        ("kind", np.int64),
+        ("amplitude", np.float64),
+        ("frequency", np.float64),
+        ("offset", np.float64),
+        ("step_time", np.float64),
+    ]
+)
+
+
+def source_record(
+    kind: str, amplitude: float, frequency: float, offset: float, step_time: float
+) -> np.ndarray:
+    """The parameter record of :func:`source_value` (``kind`` one of :data:`SOURCE_KINDS`)."""
+    return make_record(
+        SOURCE_RECORD,
+        kind=SOURCE_KINDS.index(kind),
+        amplitude=amplitude,
+        frequency=frequency,
+        offset=offset,
+        step_time=step_time,
+    )
+
+
+@njit(cache=True)
+def source_value(p, t: float) -> float:  # noqa: ANN001
+    """``offset + shape(t)``: ``amplitude``; ``amplitude`` from ``step_time`` on (else 0);
+    ``amplitude sin(frequency t)``."""
+    if p.kind == SOURCE_CONSTANT:
+        shape = p.amplitude
+    elif p.kind == SOURCE_STEP:
+        shape = p.amplitude if t >= p.step_time else 0.0
+    else:
+        shape = p.amplitude * math.sin(p.frequency * t)
+    return p.offset + shape

@@ -8,9 +8,9 @@ Jacobi, with scenario events; the same results as the generic path. It raises
 :mod:`fmrac_cosim.fast.plan`), before any file is written.
 """
 
-from ._cache import refresh as _refresh_cache
+from .._jit_cache import refresh as _refresh_cache
 
-_refresh_cache()
+_refresh_cache("fast", ("fast/*.py",))
 
 from .plan import FastPathUnsupported  # noqa: E402
 from .run import FastRunReport, run_fast  # noqa: E402

@@ -77,7 +77,7 @@ def _borrowed(net, busv, gat):  # noqa: ANN001, ANN202
     ev = (u(net[8][0]), u(net[8][1]), u(net[8][2]))
     net = (
         u(net[0]), u(net[1]), net[2], u(net[3]), u(net[4]), u(net[5]), u(net[6]), u(net[7]),
-        ev, u(net[9]), u(net[10]), u(net[11]),
+        ev, u(net[9]),
     )  # fmt: skip
     busv = (u(busv[0]), u(busv[1]), u(busv[2]), u(busv[3]), u(busv[4]))
     gat = (u(gat[0]), u(gat[1]), u(gat[2]), u(gat[3]), u(gat[4]), u(gat[5]), u(gat[6]))

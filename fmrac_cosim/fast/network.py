@@ -2,9 +2,10 @@
 
 ``Network(config, system, nodes)`` lays out the bus (``System.values`` flattened, slaves in
 system order), the input gathers (``System.ports`` bindings) and each node's workspace.
-Python nodes work on their slave's own ``u``/``y`` (and a kernel slave's ``s``/``pv``)
-through their addresses. :meth:`Network.push` writes the compiled state back into the slaves
-and :meth:`Network.pull` reads it again, around scenario events applied in Python.
+Kernel nodes work on their slave's own ``u``, ``y``, ``s``, ``p`` (its compiled form) through
+their addresses, so they need no syncing. :meth:`Network.push` writes the ME FMUs' compiled
+state back into the slaves and :meth:`Network.pull` reads it again, around scenario events
+applied in Python.
 """
 
 from __future__ import annotations
@@ -27,26 +28,11 @@ from .me import (
     event_scratch,
     new_state,
 )
-from .plan import (
-    FMRAC,
-    KERNEL,
-    ME,
-    PD,
-    RAC,
-    REF,
-    SIGNAL,
-    Node,
-    controller_vector,
-    reference_vector,
-    signal_source_vector,
-)
-
-_WS = {REF: nd_.REF_WS, FMRAC: nd_.FMRAC_WS, RAC: nd_.RAC_WS, PD: nd_.PD_WS, SIGNAL: nd_.SIGNAL_WS}
-_PV = {REF: nd_.REF_PV, FMRAC: nd_.FMRAC_PV, RAC: nd_.RAC_PV, PD: nd_.PD_PV, SIGNAL: nd_.SIGNAL_PV}
+from .plan import KERNEL, ME, Node, compiled_form
 
 
 def _address(a: np.ndarray) -> int:
-    assert a.dtype == np.float64 and a.flags.c_contiguous
+    assert a.flags.c_contiguous
     return int(a.ctypes.data)
 
 
@@ -57,18 +43,22 @@ class Network:
         self.system, self.nodes = system, nodes
         n = len(nodes)
         self.nd = np.zeros((n, nd_.N_COLUMNS), dtype=np.int64)
-        self.nd[:, [nd_.N_FMU, nd_.N_ME, nd_.N_WS, nd_.N_PV, nd_.N_PY]] = -1  # none
+        self.nd[:, [nd_.N_FMU, nd_.N_ME, nd_.N_PY]] = -1  # none
+        self.forms = [
+            compiled_form(node.name, node.slave, port) if node.kind == KERNEL else None
+            for node, port in zip(nodes, system.ports)
+        ]
         self._bus(system)
         self._gathers(system)
         self._fmus()
-        self._pythons()
+        self._kernels()
         order = list(config.algorithm.order) or list(config.components)
         self.order = np.array([system.names.index(name) for name in order], dtype=np.int64)
         jacobi = config.algorithm.type == "jacobi"
         self.ev = event_scratch()
         self.net = (
             self.nd, self.order, jacobi, self.ftab, self.rs, self.mex, self.wflat, self.zflat,
-            self.ev, self.py, self.ws, self.pv,
+            self.ev, self.py,
         )  # fmt: skip
         self.err = np.zeros(4)
         self.pull()
@@ -85,8 +75,9 @@ class Network:
             o, handles = int(self.offsets[i]), port.output_handles
             self.nd[i, nd_.N_OUT], self.nd[i, nd_.N_NOUT] = o, len(handles)
             segment = slice(o, o + len(handles))
-            if node.fmu is None:
-                pos[segment] = handles
+            form = self.forms[i]
+            if form is not None:
+                pos[segment] = form.y_index
                 continue
             vr[segment] = [node.fmu._md_vars[h].valueReference for h in handles.tolist()]
             t = node.mapped._transform(handles) if node.mapped and len(handles) else None
@@ -113,6 +104,9 @@ class Network:
                     offset.append(0.0 if t is None else float(t[1][j]))
                     tf.append(0.0 if t is None else 1.0)
             self.nd[i, nd_.N_NIN] = len(src) - self.nd[i, nd_.N_IN]
+            form = self.forms[i]
+            if form is not None:  # positions in the slave's u, for the handles in this order
+                dst[self.nd[i, nd_.N_IN] :] = form.u_index.tolist()
         self.gat = (
             np.array(src, dtype=np.int64), np.array(dst, dtype=np.int64),
             np.array(vr, dtype=np.uint32), np.array(scale, dtype=float),
@@ -145,28 +139,22 @@ class Network:
             )
         self.wflat, self.zflat = np.zeros(w_size), np.zeros(z_size)
 
-    def _pythons(self) -> None:
-        pythons = [node for node in self.nodes if node.fmu is None]
-        self.py = np.zeros((len(pythons), nd_.P_COLUMNS), dtype=np.int64)
-        ws_size = pv_size = 0
-        for i, node in enumerate(self.nodes):
-            if node.fmu is not None:
-                continue
-            self.nd[i, nd_.N_KIND], self.nd[i, nd_.N_PY] = node.kind, pythons.index(node)
-            if node.kind != KERNEL:
-                self.nd[i, nd_.N_WS], self.nd[i, nd_.N_PV] = ws_size, pv_size
-                ws_size, pv_size = ws_size + _WS[node.kind], pv_size + _PV[node.kind]
-        self.ws, self.pv = np.zeros(ws_size), np.zeros(pv_size)
+    def _kernels(self) -> None:
+        kernels = [i for i, node in enumerate(self.nodes) if node.kind == KERNEL]
+        self.py = np.zeros((len(kernels), nd_.P_COLUMNS), dtype=np.int64)
+        for r, i in enumerate(kernels):
+            form = self.forms[i]
+            assert form is not None
+            self.nd[i, nd_.N_KIND], self.nd[i, nd_.N_PY] = KERNEL, r
+            for j, a in enumerate((form.u, form.y, form.s, form.p)):
+                self.py[r, 2 * j], self.py[r, 2 * j + 1] = _address(a), a.size
+            self.py[r, nd_.P_KERNEL] = form.kernel
 
     # -- sync with the slaves -------------------------------------------------------------------
     def _me_rows(self, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         m = int(self.nd[i, nd_.N_ME])
         wo, nx, zo, nz = (int(v) for v in self.mex[m])
         return self.rs[m], self.wflat[wo : wo + nx], self.zflat[zo : zo + nz]
-
-    def _ws(self, i: int, n: int) -> np.ndarray:
-        o = int(self.nd[i, nd_.N_WS])
-        return self.ws[o : o + n]
 
     def push(self, t: float) -> None:
         """Write the compiled states into the slaves (before Python touches them)."""
@@ -178,47 +166,17 @@ class Network:
                 model = node.fmu.model
                 model.x[:], model.z[:] = x, z
                 model.next_time_event = None if np.isnan(rs[S_TE]) else float(rs[S_TE])
-            elif node.kind == REF:
-                node.slave.model.state[:] = self._ws(i, 4)
-            elif node.kind == FMRAC:
-                node.slave.controller.phi[:] = self._ws(i, 30).reshape(2, 3, 5)
-            elif node.kind == RAC:
-                node.slave.controller.theta[:] = self._ws(i, 2)
+            elif node.kind == KERNEL:
+                node.slave.compiled_advanced(t)
 
     def pull(self) -> None:
-        """Read states, parameters and array addresses from the slaves (after Python did)."""
+        """Read the ME FMUs' states from the slaves (after Python changed them)."""
         for i, node in enumerate(self.nodes):
             if node.kind == ME:
                 rs, x, z = self._me_rows(i)
                 model = node.fmu.model
                 x[:], z[:] = model.x, model.z
                 rs[S_TE] = np.nan if model.next_time_event is None else model.next_time_event
-            elif node.fmu is None:
-                self._pull_python(i, node)
-
-    def _pull_python(self, i: int, node: Node) -> None:
-        s = node.slave
-        arrays = [s.u, s.y] + ([s.s, s.pv] if node.kind == KERNEL else [])  # type: ignore[attr-defined]
-        row = self.py[int(self.nd[i, nd_.N_PY])]
-        for j, a in enumerate(arrays):
-            row[2 * j], row[2 * j + 1] = _address(a), a.size
-        if node.kind == KERNEL:
-            row[nd_.P_KERNEL] = s.kernel_address  # type: ignore[attr-defined]
-            return
-        o = int(self.nd[i, nd_.N_PV])
-        if node.kind == REF:
-            self._ws(i, 4)[:] = s.model.state  # type: ignore[attr-defined]
-            self.pv[o : o + nd_.REF_PV] = reference_vector(s)
-        elif node.kind == FMRAC:
-            self._ws(i, 30)[:] = s.controller.phi.ravel()  # type: ignore[attr-defined]
-            self.pv[o : o + nd_.FMRAC_PV] = controller_vector(s, FMRAC)
-        elif node.kind == RAC:
-            self._ws(i, 2)[:] = s.controller.theta  # type: ignore[attr-defined]
-            self.pv[o : o + nd_.RAC_PV] = controller_vector(s, RAC)
-        elif node.kind == PD:
-            self.pv[o : o + nd_.PD_PV] = (*s.kp, *s.kd)  # type: ignore[attr-defined]
-        else:
-            self.pv[o : o + nd_.SIGNAL_PV] = signal_source_vector(s)
 
     # -- outcomes -------------------------------------------------------------------------------
     @property
@@ -231,8 +189,7 @@ class Network:
         i, fn, status, t = int(self.err[0]), int(self.err[1]), int(self.err[2]), self.err[3]
         node = self.nodes[i]
         if code == KERNEL_ERROR:
-            message = f"kernel of component {node.name!r} returned status {status} at t = {t:.9g} s"
-            raise SimulationError(message, time=t)
+            node.slave.compiled_failure(status, t, h)
         assert node.fmu is not None and node.fmu.instance is not None
         if code == FMI_ERROR:  # the FMU's time as the generic path has it at that call
             after = fn == GET_REAL or (node.kind == ME and fn != SET_REAL)

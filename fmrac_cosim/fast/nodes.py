@@ -3,16 +3,16 @@
 The tables (built by :mod:`fmrac_cosim.fast.network`) are flat arrays with per-node offsets,
 so one compiled loop serves any number of nodes of any kinds:
 
-- ``net = (nd, order, jacobi, ftab, rs, mex, wflat, zflat, ev, py, ws, pv)``: ``nd`` one row
-  per node (``N_*`` columns), ``ftab`` the FMUs' address tables, ``rs``/``mex`` per ME FMU its
+- ``net = (nd, order, jacobi, ftab, rs, mex, wflat, zflat, ev, py)``: ``nd`` one row per
+  node (``N_*`` columns), ``ftab`` the FMUs' address tables, ``rs``/``mex`` per ME FMU its
   state vector and its (offset, nx, offset, nz) into ``wflat``/``zflat``, ``ev`` the shared
-  FMI scratch, ``py`` per Python node the addresses and sizes of its ``u``, ``y``, ``s``,
-  ``pv`` arrays and its kernel (``P_*`` columns), ``ws``/``pv`` controller states/parameters;
+  FMI scratch, ``py`` per kernel node (a Python slave's compiled form) the addresses and sizes
+  of its ``u``, ``y``, ``s``, ``p`` arrays and its kernel (``P_*`` columns);
 - ``busv = (bus, bus_pos, vr_out, out_scale, out_offset)``: ``bus`` every node's held outputs
-  (``System.values`` flattened), per entry its position in a Python node's ``y``, the value
+  (``System.values`` flattened), per entry its position in a kernel node's ``y``, the value
   reference of an FMU output and the map's transform;
 - ``gat = (src, dst, vr_in, in_scale, in_offset, in_tf, values)``: per connected input its
-  bus index, its position in a Python node's ``u`` or the FMU's value reference, the map's
+  bus index, its position in a kernel node's ``u`` or the FMU's value reference, the map's
   inverse transform and a buffer for the values set.
 
 ``err = [node, function, status, time]`` describes a failure.
@@ -23,28 +23,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .control import (
-    C_SIZE,
-    F_SIZE,
-    FMRAC_AUX,
-    fmrac_step,
-    pd_step,
-    rac_step,
-    reference_advance,
-    reference_outputs,
-    signal_source_value,
-)
 from .ffi import ccall, f64_view
 from .me import DO_STEP, FMI_ERROR, GET_REAL, KERNEL_ERROR, OK, S_FN, S_STATUS, SET_REAL, me_advance
-from .plan import CS, FMRAC, KERNEL, ME, PD, RAC, REF, SIGNAL
+from .plan import CS, ME
 
-N_KIND, N_VER, N_FMU, N_ME, N_OUT, N_NOUT, N_IN, N_NIN, N_WS, N_PV, N_PY, N_OUT_TF = range(12)
-N_COLUMNS = 12
+N_KIND, N_VER, N_FMU, N_ME, N_OUT, N_NOUT, N_IN, N_NIN, N_PY, N_OUT_TF = range(10)
+N_COLUMNS = 10
 P_U, P_NU, P_Y, P_NY, P_S, P_NS, P_P, P_NP, P_KERNEL = range(9)
 P_COLUMNS = 9
-# controller workspaces (ws: xm, r | phi, xz, aux | theta) and parameter vectors (pv), per kind
-REF_WS, FMRAC_WS, RAC_WS, PD_WS, SIGNAL_WS = 6, 60 + FMRAC_AUX, 2, 0, 0
-REF_PV, FMRAC_PV, RAC_PV, PD_PV, SIGNAL_PV = 8, F_SIZE, C_SIZE, 4, 5
 
 
 @njit(cache=True, inline="always")
@@ -118,31 +104,12 @@ def _step_cs(i, net, t, h, err) -> int:  # noqa: ANN001
 
 
 @njit(cache=True, inline="always")
-def _step_python(i, net, t, h, err) -> int:  # noqa: ANN001
-    nd, py, ws, pv = net[0], net[9], net[10], net[11]
-    kind, r = nd[i, N_KIND], nd[i, N_PY]
-    if kind == KERNEL:
-        status = ccall(py[r, P_KERNEL], (t, h, py[r, P_U], py[r, P_Y], py[r, P_S], py[r, P_P]))
-        if status != 0:
-            err[0], err[1], err[2] = i, 0, status
-            return KERNEL_ERROR
-        return OK
-    u, y = f64_view(py[r, P_U], py[r, P_NU]), f64_view(py[r, P_Y], py[r, P_NY])
-    w, p = nd[i, N_WS], nd[i, N_PV]
-    if kind == REF:
-        xm, r = ws[w : w + 4], ws[w + 4 : w + 6]
-        rp = pv[p : p + REF_PV]
-        reference_advance(rp, xm, t, h, r)
-        reference_outputs(rp, xm, r, y)
-    elif kind == FMRAC:
-        phi, xz, aux = ws[w : w + 30], ws[w + 30 : w + 60], ws[w + 60 : w + FMRAC_WS]
-        fmrac_step(pv[p : p + FMRAC_PV], phi, xz, aux, u[0:4], u[4:8], u[8:10], h, y)
-    elif kind == RAC:
-        rac_step(pv[p : p + RAC_PV], ws[w : w + 2], u[0:4], u[4:8], u[8:10], h, y)
-    elif kind == PD:
-        pd_step(pv[p : p + PD_PV], u, y)
-    elif kind == SIGNAL:
-        y[0] = signal_source_value(pv[p : p + SIGNAL_PV], t + h)
+def _step_kernel(i, net, t, h, err) -> int:  # noqa: ANN001
+    py, r = net[9], net[0][i, N_PY]
+    status = ccall(py[r, P_KERNEL], (t, h, py[r, P_U], py[r, P_Y], py[r, P_S], py[r, P_P]))
+    if status != 0:
+        err[0], err[1], err[2] = i, 0, status
+        return KERNEL_ERROR
     return OK
 
 
@@ -154,7 +121,7 @@ def step(i, net, t, h, err) -> int:  # noqa: ANN001
         return _step_me(i, net, t, h, err)
     if kind == CS:
         return _step_cs(i, net, t, h, err)
-    return _step_python(i, net, t, h, err)
+    return _step_kernel(i, net, t, h, err)
 
 
 @njit(cache=True, inline="always")

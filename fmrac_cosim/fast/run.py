@@ -59,7 +59,7 @@ def run_fast(
     system = build_system(config)
     try:
         actions = scenario_actions(config, system)
-        nodes = make_nodes(config, system, actions)
+        nodes = make_nodes(system)
     except BaseException:
         system.end_all()
         raise

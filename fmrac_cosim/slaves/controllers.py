@@ -3,6 +3,11 @@
 Parameters are flat (YAML-friendly) and validated when the slave is built and whenever one is
 set: an unknown name or a wrong type/shape raises ``ValueError`` with a one-line message. Set
 between steps, a parameter takes effect from the next sample; the adaptive state is kept.
+
+Each slave's step is its compiled law, run as a kernel (:class:`~.kernel.CompiledStep`) on its
+own arrays: the inputs ``u``, the outputs ``y``, the state ``s`` and the parameter record
+``p_record`` (rebuilt in place whenever a parameter is set); the kernels below are the
+module-level cfuncs that wrap the laws.
 """
 
 from __future__ import annotations
@@ -14,8 +19,9 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
+from numba import carray, cfunc, from_dtype
 
-from ..control.fmrac import FMRAC_OUTPUTS, Fmrac
+from ..control.fmrac import FMRAC_OUTPUTS, FMRAC_RECORD, fmrac_record, fmrac_step
 from ..control.params import (
     GAIN_PRESETS,
     FmracBounds,
@@ -26,9 +32,16 @@ from ..control.params import (
     as_number,
     as_pair,
 )
-from ..control.rac import RAC_OUTPUTS, Rac
-from ..control.reference_model import ReferenceModel, SignalFunction
-from ..control.signals import StepSignal, SumOfSines, TableSignal, TrackingSignal
+from ..control.rac import RAC_OUTPUTS, RAC_RECORD, rac_record, rac_step
+from ..control.reference_model import (
+    REFERENCE_RECORD,
+    reference_outputs_at,
+    reference_record,
+    reference_step,
+)
+from ..control.signals import Signal, StepSignal, SumOfSines, TableSignal, TrackingSignal
+from .base import kernel_signature
+from .kernel import CompiledStep, padded_array
 from .python_slave import PythonSlave
 
 _PI = math.pi
@@ -46,19 +59,28 @@ class UnknownParameterError(ValueError, KeyError):
         return self.message
 
 
-class ConfiguredSlave(PythonSlave):
-    """A Python slave whose parameters are checked by :meth:`configure` (all at once)."""
+class ConfiguredSlave(CompiledStep, PythonSlave):
+    """A Python slave whose parameters are checked by :meth:`configure` (all at once) and whose
+    step is the kernel ``KERNEL`` on ``u``, ``y``, the state ``s`` (``STATE_SIZE`` float64) and
+    the parameter record ``p_record`` (one element of ``RECORD``)."""
 
     TYPE_NAME: ClassVar[str] = "python"
+    RECORD: ClassVar[np.dtype]
+    STATE_SIZE: ClassVar[int]
+    KERNEL: ClassVar[Any]
 
     def __init__(self, name: str, parameters: Mapping[str, Any] | None = None) -> None:
         self._ready = False
         super().__init__(name, parameters)
+        self.s = padded_array([0.0] * self.STATE_SIZE)
+        self.p_record = np.zeros(1, self.RECORD)
+        self.bind_kernel(self.KERNEL, self.s, self.p_record)
         self._ready = True
         self.configure()
 
     def configure(self) -> None:
-        """Validate ``self.p`` and build the typed parameters; ``ValueError`` if invalid."""
+        """Validate ``self.p``, build the typed parameters and write ``p_record`` in place;
+        ``ValueError`` if invalid (nothing is changed then)."""
 
     def set_parameter(self, name: str, value: object) -> None:
         if name not in self.p:
@@ -82,12 +104,20 @@ class ConfiguredSlave(PythonSlave):
 SIGNAL_KINDS = ("tracking", "step", "sines", "table")
 
 
+@cfunc(kernel_signature(parameters=from_dtype(REFERENCE_RECORD)), cache=True)
+def reference_kernel(t, dt, u, y, s, p):  # noqa: ANN001, ANN201, ARG001
+    """:func:`~fmrac_cosim.control.reference_model.reference_step`; ``s`` = x_m (4)."""
+    reference_step(carray(p, 1)[0], carray(s, 4), carray(y, 8), t, dt)
+    return 0
+
+
 class ReferenceModelSlave(ConfiguredSlave):
     """Both reference models (2) driven by ``signal``; outputs at ``t0`` and at each ``t + dt``.
 
     ``signal``: ``tracking`` (the paper's), ``step`` (``amplitude``, from ``step_time``),
     ``sines`` (per link ``amplitudes``, angular ``frequencies`` in rad/s, ``phases``), ``table``
     (``file``: CSV ``time, r1, r2``, linear interpolation, relative to ``base_dir`` or the cwd).
+    The state ``s`` is ``x_m = [qm1, dqm1, qm2, dqm2]``, ``x_m(t0) = 0``.
     """
 
     TYPE_NAME = "reference_model"
@@ -105,21 +135,25 @@ class ReferenceModelSlave(ConfiguredSlave):
         "base_dir": None,
         "substeps": 10,
     }
+    RECORD = REFERENCE_RECORD
+    STATE_SIZE = 4
+    KERNEL = reference_kernel
 
     def configure(self) -> None:
         p = self.p
         kind = as_choice("signal", p["signal"], SIGNAL_KINDS)
-        step = StepSignal(amplitude=p["amplitude"], step_time=p["step_time"])
-        signals: dict[str, SignalFunction] = {"tracking": TrackingSignal(), "step": step}
-        if kind == "sines":
-            signals["sines"] = SumOfSines(p["amplitudes"], p["frequencies"], p["phases"])
-        if kind == "table":
-            signals["table"] = read_reference_table(self._table_path())
-        if getattr(self, "model", None) is None:
-            self.model = ReferenceModel(substeps=p["substeps"])
-        else:
-            self.model.substeps = p["substeps"]
-        self.signal = signals[kind]
+        substeps = p["substeps"]
+        if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+            raise ValueError(f"parameter 'substeps': expected an integer >= 1, got {substeps!r}")
+        signal: Signal = StepSignal(amplitude=p["amplitude"], step_time=p["step_time"])
+        if kind == "tracking":
+            signal = TrackingSignal()
+        elif kind == "sines":
+            signal = SumOfSines(p["amplitudes"], p["frequencies"], p["phases"])
+        elif kind == "table":
+            signal = read_reference_table(self._table_path())
+        self.p_record[:] = reference_record(signal=signal, substeps=substeps)
+        self.signal = signal  # a table's record points into it: keep it
 
     def _table_path(self) -> Path:
         file, base_dir = self.p["file"], self.p["base_dir"]
@@ -133,17 +167,8 @@ class ReferenceModelSlave(ConfiguredSlave):
         return path if path.is_absolute() else Path(base_dir or Path.cwd()) / path
 
     def initialize(self, t0: float) -> None:
-        self.model.reset()
-        self.y[:] = self._outputs(self.signal(np.array([t0]))[:, 0])
-
-    def step(self, t: float, dt: float, u: np.ndarray) -> np.ndarray:
-        r_stages = self.model.advance(t, dt, self.signal)
-        return self._outputs(r_stages[:, -1])
-
-    def _outputs(self, r: np.ndarray) -> np.ndarray:
-        s = self.model.state
-        ddqm1, ddqm2 = self.model.acceleration(r)
-        return np.array([s[0], s[1], s[2], s[3], r[0], r[1], ddqm1, ddqm2])
+        self.s[:] = 0.0
+        reference_outputs_at(self.p_record[0], self.s, t0, self.y)
 
 
 def read_reference_table(path: Path) -> TableSignal:
@@ -183,11 +208,21 @@ def _is_number(text: str) -> bool:
 _FMRAC_INPUTS = ("q1", "dq1", "q2", "dq2", "qm1", "dqm1", "qm2", "dqm2", "r1", "r2")
 
 
+@cfunc(kernel_signature(parameters=from_dtype(FMRAC_RECORD)), cache=True)
+def fmrac_kernel(t, dt, u, y, s, p):  # noqa: ANN001, ANN201, ARG001
+    """:func:`~fmrac_cosim.control.fmrac.fmrac_step`; ``u`` = x, x_m, r; ``s`` = φ (2x3x5)."""
+    x = carray(u, 10)
+    phi = carray(s, (2, 3, 5))
+    fmrac_step(carray(p, 1)[0], phi, x[0:4], x[4:8], x[8:10], carray(y, 12), dt)
+    return 0
+
+
 class FmracSlave(ConfiguredSlave):
     """The FMRAC as a sampled-data controller: ``u_k`` from the inputs at ``t_k``, then ``φ``.
 
     ``gains`` names a preset of :data:`GAIN_PRESETS`; ``gamma_p``/``gamma_i``, when given,
     override the preset's. Outputs: the torques, then the internals of :data:`FMRAC_OUTPUTS`.
+    The state ``s`` is ``φ`` (2 x 3 x 5, flattened; :attr:`phi`), ``φ(t0) = 0``.
     """
 
     TYPE_NAME = "fmrac"
@@ -207,6 +242,9 @@ class FmracSlave(ConfiguredSlave):
         "d_bar": FmracBounds().d_bar,
         "beta": FmracBounds().beta,
     }
+    RECORD = FMRAC_RECORD
+    STATE_SIZE = 30
+    KERNEL = fmrac_kernel
 
     def configure(self) -> None:
         p = self.p
@@ -228,17 +266,16 @@ class FmracSlave(ConfiguredSlave):
             coupling_bound=p["coupling_bound"],
             bounds=bounds,
         )
-        if getattr(self, "controller", None) is not None:
-            self.controller.params = self.params
+        self.p_record[:] = fmrac_record(self.params)
+
+    @property
+    def phi(self) -> np.ndarray:
+        """``φ`` as a (2, 3, 5) view of the state."""
+        return self.s.reshape(2, 3, 5)
 
     def initialize(self, t0: float) -> None:
-        self.controller = Fmrac(self.params)
+        self.s[:] = 0.0
         self.y[:] = 0.0
-
-    def step(self, t: float, dt: float, u: np.ndarray) -> np.ndarray:
-        out = self.controller.control(u[0:4], u[4:8], u[8:10])
-        self.controller.update(dt)
-        return out
 
 
 # -- RAC ------------------------------------------------------------------------------------
@@ -246,10 +283,19 @@ _RAC_INPUTS = ("q1", "dq1", "q2", "dq2", "qm1", "dqm1", "qm2", "dqm2", "ddqm1", 
 _RAC_DEFAULTS = RacParams()
 
 
+@cfunc(kernel_signature(parameters=from_dtype(RAC_RECORD)), cache=True)
+def rac_kernel(t, dt, u, y, s, p):  # noqa: ANN001, ANN201, ARG001
+    """:func:`~fmrac_cosim.control.rac.rac_step`; ``u`` = x, x_m, ddq_m; ``s`` = θ̂ (2)."""
+    x = carray(u, 10)
+    rac_step(carray(p, 1)[0], carray(s, 2), x[0:4], x[4:8], x[8:10], carray(y, 6), dt)
+    return 0
+
+
 class RacSlave(ConfiguredSlave):
     """The RAC (52)–(53) as a sampled-data controller; ``m*_hat`` are the estimates used.
 
-    Before the first sample the torques and ``S`` are 0 and ``m*_hat`` hold ``theta0``.
+    Before the first sample the torques and ``S`` are 0 and ``m*_hat`` hold ``theta0``. The
+    state ``s`` is ``θ̂ = [m1_hat, m2_hat]``.
     """
 
     TYPE_NAME = "rac"
@@ -269,6 +315,9 @@ class RacSlave(ConfiguredSlave):
         "kv1": _RAC_DEFAULTS.plant.kv1,
         "kv2": _RAC_DEFAULTS.plant.kv2,
     }
+    RECORD = RAC_RECORD
+    STATE_SIZE = 2
+    KERNEL = rac_kernel
 
     def configure(self) -> None:
         p = self.p
@@ -284,14 +333,8 @@ class RacSlave(ConfiguredSlave):
             theta0=p["theta0"],
             plant=plant,
         )
-        if getattr(self, "controller", None) is not None:
-            self.controller.params = self.params
+        self.p_record[:] = rac_record(self.params)
 
     def initialize(self, t0: float) -> None:
-        self.controller = Rac(self.params)
+        self.s[:] = self.params.theta0
         self.y[:] = (0.0, 0.0, 0.0, 0.0, *self.params.theta0)
-
-    def step(self, t: float, dt: float, u: np.ndarray) -> np.ndarray:
-        out = self.controller.control(u[0:4], u[4:8], u[8:10])
-        self.controller.update(dt)
-        return out

@@ -35,37 +35,84 @@ group has a size-0 array whose data pointer is still valid (a 1-element buffer b
 ``start_simulation`` resets ``s`` to the ``STATES`` values and ``y`` to the ``OUTPUTS`` values,
 then calls ``initialize(t0)`` (which may overwrite ``s`` from the parameters).
 
-The generic path calls the kernel through ``KERNEL.ctypes`` with pointers to these arrays, the
-same machine code the compiled loop calls, so both paths give bit-identical results.
-See docs/kernel_slaves.md.
+The generic path calls the kernel through ctypes with pointers to these arrays, the same
+machine code the compiled loop calls (:meth:`CompiledStep.compiled_form`), so both paths give
+bit-identical results. :class:`CompiledStep` is that machinery for any slave whose step is a
+kernel (the built-in slaves too). See docs/kernel_slaves.md.
 """
 
 from __future__ import annotations
 
+import ctypes
 import weakref
 from collections.abc import Mapping, Sequence
 from numbers import Real
 from typing import Any, ClassVar
 
 import numpy as np
-from numba import types
 from numba.core.ccallback import CFunc
 
 from ..errors import SimulationError
+from .base import KERNEL_SIGNATURE, CompiledForm
 from .python_slave import PythonSlave
-
-_F64 = types.float64
-_PTR = types.CPointer(types.float64)
-
-#: ``status = kernel(t, dt, u, y, s, p)``: the signature every ``KERNEL`` is compiled with.
-KERNEL_SIGNATURE = types.int32(_F64, _F64, _PTR, _PTR, _PTR, _PTR)
 
 _GROUPS = ("INPUTS", "OUTPUTS", "STATES", "PARAMETERS")
 _KIND = {"INPUTS": "input", "OUTPUTS": "output", "STATES": "state", "PARAMETERS": "parameter"}
 _CHECKED: weakref.WeakSet[type] = weakref.WeakSet()  # classes that passed check_kernel_class
+# status = kernel(t, dt, u, y, s, p), every pointer as void*: one ctypes type for any kernel
+_KERNEL_CALL = ctypes.CFUNCTYPE(
+    ctypes.c_int32, ctypes.c_double, ctypes.c_double, *[ctypes.c_void_p] * 4
+)
 
 
-class KernelSlave(PythonSlave):
+class CompiledStep:
+    """A slave step that is a kernel (a cfunc with a ``kernel_signature``) on the slave's own
+    arrays ``u``, ``y``, ``s``, ``p``: ``do_step`` calls it, ``compiled_form`` offers it to a
+    compiled loop. Mixed into a :class:`PythonSlave` (its ``u``, ``y``), bound by
+    :meth:`bind_kernel` once the arrays exist."""
+
+    name: str
+    u: np.ndarray
+    y: np.ndarray
+    kernel_address: int
+
+    def bind_kernel(self, kernel: CFunc, s: np.ndarray, p: np.ndarray) -> None:
+        """Run ``kernel`` on ``u``, ``y``, ``s``, ``p`` (never reallocated from now on)."""
+        self.kernel_address = int(kernel.address)
+        self._kernel_arrays = (self.u, self.y, s, p)
+        self._kernel = _KERNEL_CALL(self.kernel_address)
+        self._kernel_args = tuple(ctypes.c_void_p(a.ctypes.data) for a in self._kernel_arrays)
+
+    def do_step(self, t: float, dt: float) -> None:
+        status = self._kernel(t, dt, *self._kernel_args)
+        if status != 0:
+            self.compiled_failure(status, t, dt)
+
+    def step(self, t: float, dt: float, u: np.ndarray) -> Sequence[float] | np.ndarray:
+        """Run the kernel once on inputs ``u`` (copied into ``self.u``); the outputs, a copy."""
+        if u is not self.u:
+            self.u[:] = u
+        self.do_step(t, dt)
+        return self.y.copy()
+
+    def compiled_form(self, inputs: np.ndarray, outputs: np.ndarray) -> CompiledForm | str:
+        """The kernel on this slave's arrays; handles are positions in ``u`` and ``y``."""
+        cls = type(self)
+        if any(getattr(cls, m) is not getattr(CompiledStep, m) for m in ("do_step", "step")):
+            return f"{cls.__name__} overrides do_step or step (its kernel is not its step)"
+        u, y, s, p = self._kernel_arrays
+        index = np.asarray(inputs, dtype=np.int64), np.asarray(outputs, dtype=np.int64)
+        return CompiledForm(self.kernel_address, u, y, s, p, *index)
+
+    def compiled_failure(self, status: int, t: float, dt: float) -> None:
+        """Raise what ``do_step`` raises for a nonzero ``status`` of the kernel."""
+        raise SimulationError(
+            f"kernel of component {self.name!r} returned status {status} at t = {t:.9g} s",
+            time=t,
+        )
+
+
+class KernelSlave(CompiledStep, PythonSlave):
     """Base class of kernel slaves (see the module docstring for the contract)."""
 
     INPUTS: ClassVar[Mapping[str, float]] = {}
@@ -89,15 +136,11 @@ class KernelSlave(PythonSlave):
         self._u0 = _values(cls.INPUTS)
         self._y0 = _values(cls.OUTPUTS)
         self._s0 = _values(cls.STATES)
-        self.u = _array(self._u0)
-        self.y = _array(self._y0)
-        self.s = _array(self._s0)
-        self.pv = _array(list(self.p.values()))
-        kernel = cls.KERNEL
-        self.kernel_address = int(kernel.address)
-        self._kernel = kernel.ctypes
-        pointer = self._kernel.argtypes[2]
-        self._args = tuple(a.ctypes.data_as(pointer) for a in (self.u, self.y, self.s, self.pv))
+        self.u = padded_array(self._u0)
+        self.y = padded_array(self._y0)
+        self.s = padded_array(self._s0)
+        self.pv = padded_array(list(self.p.values()))
+        self.bind_kernel(cls.KERNEL, self.s, self.pv)
         for key, value in (parameters or {}).items():
             self.set_parameter(key, value)
 
@@ -120,21 +163,6 @@ class KernelSlave(PythonSlave):
         self.s[:] = self._s0
         self.y[:] = self._y0
         self.initialize(self.start_time)
-
-    def do_step(self, t: float, dt: float) -> None:
-        status = self._kernel(t, dt, *self._args)
-        if status != 0:
-            raise SimulationError(
-                f"kernel of component {self.name!r} returned status {status} at t = {t:.9g} s",
-                time=t,
-            )
-
-    def step(self, t: float, dt: float, u: np.ndarray) -> Sequence[float] | np.ndarray:
-        """Run the kernel once on inputs ``u`` (copied into ``self.u``); the outputs, a copy."""
-        if u is not self.u:
-            self.u[:] = u
-        self.do_step(t, dt)
-        return self.y.copy()
 
     @property
     def description(self) -> dict[str, object]:
@@ -186,7 +214,7 @@ def _values(mapping: Mapping[str, float]) -> list[float]:
     return [float(v) for v in mapping.values()]
 
 
-def _array(values: list[float]) -> np.ndarray:
+def padded_array(values: Sequence[float]) -> np.ndarray:
     """A contiguous float64 view of ``len(values)`` over a buffer of at least one element."""
     buffer = np.zeros(max(len(values), 1), dtype=np.float64)
     buffer[: len(values)] = values

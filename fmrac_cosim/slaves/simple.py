@@ -1,15 +1,28 @@
-"""Small Python slaves for tests and examples: a PD controller and a signal source."""
+"""Small Python slaves for tests and examples: a PD controller and a signal source.
+
+Their steps are compiled laws (:mod:`fmrac_cosim.control.pd`, :func:`~fmrac_cosim.control.
+signals.source_value`) run as kernels on the slaves' own arrays, as in :mod:`.controllers`.
+"""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
-import numpy as np
+from numba import carray, cfunc, from_dtype
 
 from ..control.params import as_choice, as_number, as_pair
+from ..control.pd import PD_RECORD, pd_control, pd_record
+from ..control.signals import SOURCE_KINDS, SOURCE_RECORD, source_record, source_value
+from .base import kernel_signature
 from .controllers import ConfiguredSlave
+
+
+@cfunc(kernel_signature(parameters=from_dtype(PD_RECORD)), cache=True)
+def pd_kernel(t, dt, u, y, s, p):  # noqa: ANN001, ANN201, ARG001
+    """:func:`~fmrac_cosim.control.pd.pd_control` (no state)."""
+    pd_control(carray(p, 1)[0], carray(u, 8), carray(y, 2))
+    return 0
 
 
 class PDController(ConfiguredSlave):
@@ -24,20 +37,20 @@ class PDController(ConfiguredSlave):
     )
     OUTPUTS: ClassVar[Mapping[str, float]] = {"tau1": 0.0, "tau2": 0.0}
     PARAMETERS: ClassVar[Mapping[str, Any]] = {"kp": 100.0, "kd": 20.0}
+    RECORD = PD_RECORD
+    STATE_SIZE = 0
+    KERNEL = pd_kernel
 
     def configure(self) -> None:
-        self.kp = as_pair("kp", self.p["kp"])
-        self.kd = as_pair("kd", self.p["kd"])
-
-    def step(self, t: float, dt: float, u: np.ndarray) -> list[float]:
-        q1, dq1, q2, dq2, qd1, dqd1, qd2, dqd2 = u.tolist()
-        return [
-            self.kp[0] * (qd1 - q1) + self.kd[0] * (dqd1 - dq1),
-            self.kp[1] * (qd2 - q2) + self.kd[1] * (dqd2 - dq2),
-        ]
+        kp, kd = as_pair("kp", self.p["kp"]), as_pair("kd", self.p["kd"])
+        self.p_record[:] = pd_record(kp, kd)
 
 
-SIGNAL_SOURCE_KINDS = ("constant", "step", "sine")
+@cfunc(kernel_signature(parameters=from_dtype(SOURCE_RECORD)), cache=True)
+def source_kernel(t, dt, u, y, s, p):  # noqa: ANN001, ANN201, ARG001
+    """``y(t + dt)`` by :func:`~fmrac_cosim.control.signals.source_value` (no state)."""
+    y[0] = source_value(carray(p, 1)[0], t + dt)
+    return 0
 
 
 class SignalSource(ConfiguredSlave):
@@ -56,25 +69,16 @@ class SignalSource(ConfiguredSlave):
         "offset": 0.0,
         "step_time": 0.0,
     }
+    RECORD = SOURCE_RECORD
+    STATE_SIZE = 0
+    KERNEL = source_kernel
 
     def configure(self) -> None:
-        self.kind = as_choice("kind", self.p["kind"], SIGNAL_SOURCE_KINDS)
-        self.amplitude, self.frequency, self.offset, self.step_time = (
+        kind = as_choice("kind", self.p["kind"], SOURCE_KINDS)
+        amplitude, frequency, offset, step_time = (
             as_number(key, self.p[key]) for key in ("amplitude", "frequency", "offset", "step_time")
         )
-
-    def value(self, t: float) -> float:
-        """``y(t)``."""
-        if self.kind == "constant":
-            shape = self.amplitude
-        elif self.kind == "step":
-            shape = self.amplitude if t >= self.step_time else 0.0
-        else:
-            shape = self.amplitude * math.sin(self.frequency * t)
-        return self.offset + shape
+        self.p_record[:] = source_record(kind, amplitude, frequency, offset, step_time)
 
     def initialize(self, t0: float) -> None:
-        self.y[0] = self.value(t0)
-
-    def step(self, t: float, dt: float, u: np.ndarray) -> list[float]:
-        return [self.value(t + dt)]
+        self.y[0] = source_value(self.p_record[0], t0)

@@ -3,8 +3,11 @@
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 
+from fmrac_cosim.control.fmrac import FMRAC_RECORD, fmrac_record
+from fmrac_cosim.control.membership import GAUSSIAN
 from fmrac_cosim.control.params import (
     GAIN_PRESETS,
     FmracBounds,
@@ -12,7 +15,9 @@ from fmrac_cosim.control.params import (
     PlantKnowns,
     RacParams,
     as_pair,
+    make_record,
 )
+from fmrac_cosim.control.rac import rac_record
 
 
 def test_gain_presets_are_the_two_readings():
@@ -85,3 +90,26 @@ def test_invalid_values_name_the_parameter(build, name):
 def test_paper_bounds_without_coupling_bound_are_accepted():
     bounds = FmracBounds(b_lower=(0.75, 3.75), b_coupling=4.3)
     assert FmracParams(bounds=bounds, coupling_bound=False).bounds.coupling_determinant < 0
+
+
+def test_records_hold_the_parameters_by_name():
+    params = FmracParams.from_preset("B", delta=0.2, membership="gaussian", coupling_bound=False)
+    r = fmrac_record(params).view(np.recarray)[0]
+    assert (r.gamma_p.tolist(), r.gamma_i.tolist(), r.delta.tolist()) == (
+        [7.0, 7.0], [300.0, 300.0], [0.2, 0.2]
+    )  # fmt: skip
+    assert np.max(np.abs(r.P - [[155 / 16, 15 / 32], [15 / 32, 95 / 256]])) < 1e-12
+    assert (r.b_lower.tolist(), r.b_coupling.tolist(), r.d_bar.tolist(), r.beta.tolist()) == (
+        [1.7, 2.0], [1.3, 1.3], [1.36, 2.46], [0.8, 6.5]
+    )  # fmt: skip
+    assert (r.membership, r.span, r.dead_zone.tolist()) == (GAUSSIAN, math.pi / 2, [0.0, 0.0])
+    assert not r.coupling_bound
+    rac = rac_record(RacParams(plant=PlantKnowns(kv2=0.7))).view(np.recarray)[0]
+    assert (rac.lam.tolist(), rac.sigma0, rac.M0, rac.g, rac.kv.tolist()) == (
+        [20.0, 15.0], 0.1, 5.0, 9.41, [0.3, 0.7]
+    )  # fmt: skip
+
+
+def test_make_record_rejects_unknown_fields():
+    with pytest.raises(TypeError, match="'gamma'"):
+        make_record(FMRAC_RECORD, gamma=(1.0, 2.0))

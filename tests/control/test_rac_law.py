@@ -1,4 +1,7 @@
-"""The RAC (52)–(53) at one sample, against hand values (docs/controllers.md)."""
+"""The RAC (52)–(53) at one sample, against hand values (docs/controllers.md).
+
+The compiled law is called from Python on its arrays: θ̂ and a parameter record.
+"""
 
 import math
 
@@ -6,9 +9,33 @@ import numpy as np
 import pytest
 
 from fmrac_cosim.control.params import PlantKnowns, RacParams
-from fmrac_cosim.control.rac import Rac, regressor, switching_sigma
+from fmrac_cosim.control.rac import (
+    RAC_OUTPUTS,
+    rac_control,
+    rac_record,
+    rac_step,
+    regressor,
+    switching_sigma,
+)
 
 G = 9.41
+
+
+def record(params=None):
+    return rac_record(params or RacParams())[0]
+
+
+def control(x, xm, ddqm, theta=(0.8, 1.2)):
+    """The outputs at one sample (θ̂ is not changed)."""
+    y = np.zeros(len(RAC_OUTPUTS))
+    rac_control(record(), np.array(theta), np.array(x), np.array(xm), np.array(ddqm), y)
+    return y
+
+
+def step(x, xm, ddqm, theta, params=None, h=0.01):
+    y = np.zeros(len(RAC_OUTPUTS))
+    rac_step(record(params), theta, np.array(x), np.array(xm), np.array(ddqm), y, h)
+    return y
 
 
 def test_one_step_by_hand_at_rest():
@@ -16,21 +43,21 @@ def test_one_step_by_hand_at_rest():
 
     At q = 0: Y11 = g/2, Y12 = 3g/2, Y21 = 0, Y22 = g/2 (no C terms: sin q2 = 0).
     """
-    rac = Rac()
-    out = rac.control([0.0, 0.0, 0.0, 0.0], [0.1, 0.0, 0.0, 0.0], [0.0, 0.0])
+    theta = np.array([0.8, 1.2])
+    out = step([0.0, 0.0, 0.0, 0.0], [0.1, 0.0, 0.0, 0.0], [0.0, 0.0], theta)
     tau1 = G / 2 * 0.8 + 1.5 * G * 1.2 - 2 * (-2.0) - 0.2 * (-1.0)  # = 24.902
     tau2 = G / 2 * 1.2  # = 5.646, sat(0) = 0
     assert out.tolist() == pytest.approx([tau1, tau2, -2.0, 0.0, 0.8, 1.2], rel=1e-14)
     assert tau1 == pytest.approx(24.902)
-    rac.update(0.01)  # ‖θ̂‖ = 1.44 < M0: σ = 0; θ̂ -= h Γ Yᵀ S
-    assert rac.theta.tolist() == pytest.approx(
+    # then ‖θ̂‖ = 1.44 < M0: σ = 0; θ̂ -= h Γ Yᵀ S
+    assert theta.tolist() == pytest.approx(
         [0.8 - 0.01 * 0.05 * (G / 2 * -2.0), 1.2 - 0.01 * 0.05 * (1.5 * G * -2.0)], rel=1e-14
     )
 
 
 def test_boundary_layer_is_linear_inside():
     """q_d1 = 0.001: S1 = -0.02, sat(S1/0.1) = -0.2, so the d0 term adds 0.2*0.2 = 0.04."""
-    out = Rac().control([0.0] * 4, [0.001, 0.0, 0.0, 0.0], [0.0, 0.0])
+    out = control([0.0] * 4, [0.001, 0.0, 0.0, 0.0], [0.0, 0.0])
     assert out[2] == pytest.approx(-0.02, rel=1e-14)
     expected = G / 2 * 0.8 + 1.5 * G * 1.2 - 2 * (-0.02) + 0.04
     assert out[0] == pytest.approx(expected, rel=1e-14)
@@ -40,7 +67,7 @@ def test_slotine_li_sliding_variable_and_velocity_terms():
     """ẽ = (0.1, -0.2), ẽ̇ = (0.3, 0.4): S = ẽ̇ + Λẽ = (0.3 + 2, 0.4 - 3)."""
     x = [0.6, 0.8, 0.3, 0.9]
     xm = [0.5, 0.5, 0.5, 0.5]
-    out = Rac().control(x, xm, [0.0, 0.0])
+    out = control(x, xm, [0.0, 0.0])
     assert out[2:4].tolist() == pytest.approx([2.3, -2.6], rel=1e-14)
 
 
@@ -66,7 +93,7 @@ def _d_c_g(q, dq, m1, m2, l=1.0, g=G):  # noqa: E741
 @pytest.mark.parametrize("l", [1.0, 0.7])
 def test_regressor_reproduces_d_c_g(l):  # noqa: E741
     q, dq, dqr, ddqr = (0.4, -1.1), (0.7, -0.3), (1.2, 0.5), (-2.0, 3.0)
-    y11, y12, y21, y22 = regressor(q, dq, dqr, ddqr, PlantKnowns(l=l))
+    y11, y12, y21, y22 = regressor(record(RacParams(plant=PlantKnowns(l=l))), q, dq, dqr, ddqr)
     for m1, m2 in ((1.0, 0.0), (0.0, 1.0), (0.8, 4.0)):
         d, c, gv = _d_c_g(q, dq, m1, m2, l=l)
         expected = d @ np.array(ddqr) + c @ np.array(dqr) + gv
@@ -92,16 +119,15 @@ def test_switching_sigma_regimes(norm, sigma):
 
 def test_sigma_leakage_in_the_update():
     """S = 0 (on the reference), ‖θ̂‖ = 7.5: σ = 0.05, θ̂ ← θ̂ (1 - h σ Γ)."""
-    rac = Rac(RacParams(theta0=(4.5, 6.0)))
-    rac.control([0.0] * 4, [0.0] * 4, [0.0, 0.0])
-    rac.update(0.01)
+    theta = np.array([4.5, 6.0])
+    step([0.0] * 4, [0.0] * 4, [0.0, 0.0], theta)
     factor = 1 - 0.01 * 0.05 * 0.05
-    assert rac.theta.tolist() == pytest.approx([4.5 * factor, 6.0 * factor], rel=1e-14)
+    assert theta.tolist() == pytest.approx([4.5 * factor, 6.0 * factor], rel=1e-14)
 
 
 def test_viscous_friction_is_fed_forward():
     """On the reference at q = 0 with dq = dq_d = (1, -1): S = 0; Y's C terms vanish (sin 0)."""
-    out = Rac().control([0.0, 1.0, 0.0, -1.0], [0.0, 1.0, 0.0, -1.0], [0.0, 0.0])
+    out = control([0.0, 1.0, 0.0, -1.0], [0.0, 1.0, 0.0, -1.0], [0.0, 0.0])
     assert out[:2].tolist() == pytest.approx(
         [G / 2 * 0.8 + 1.5 * G * 1.2 + 0.3, G / 2 * 1.2 - 0.5], rel=1e-14
     )
