@@ -1,9 +1,9 @@
 """The fast path: a run as one numba-compiled master loop (issue 6; docs/fast_path.md).
 
 ``run_fast(config, outdir)`` has ``run_config``'s contract and returns a RunReport whose
-``path`` is ``"fast"``: FMUs (FMI 2/3, ME with our RK4 or CS, optionally under a linear map),
-the built-in reference model, FMRAC and RAC, and kernel slaves, coupled Gauss-Seidel or
-Jacobi, with scenario events; the same results as the generic path. It raises
+``path`` is ``"fast"``: FMUs (FMI 2/3, ME with our RK4 or CS, optionally under a linear map)
+and Python slaves with a compiled form (every built-in slave, kernel slaves), coupled
+Gauss-Seidel or Jacobi, with scenario events; the same results as the generic path. It raises
 :class:`FastPathUnsupported` (a ``NotImplementedError``) for anything else (see
 :mod:`fmrac_cosim.fast.plan`), before any file is written.
 """
