@@ -34,7 +34,6 @@ from fmpy_loop import run_fmpy_loop  # noqa: E402
 from fmrac_cosim.build import build_stale  # noqa: E402
 from fmrac_cosim.config.loader import load_config  # noqa: E402
 from fmrac_cosim.config.model import RunConfig  # noqa: E402
-from fmrac_cosim.fast import run_fast  # noqa: E402
 from fmrac_cosim.runner import run_config  # noqa: E402
 
 EXPERIMENTS = {
@@ -68,7 +67,7 @@ def measure(config: RunConfig, tmp: Path, repeats: int, slow_repeats: int) -> li
         return run_floor(config, out, exe)[0]
 
     def fast(out: Path) -> Path:
-        report = run_fast(config, out, progress=False)
+        report = run_config(config, out, progress=False, path="fast")
         assert report.outcome.ok, report.outcome.message
         return Path(report.csv)
 
