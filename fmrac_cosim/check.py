@@ -29,7 +29,7 @@ from .runner import create_slave, default_outputs, scenario_actions
 from .slaves.base import Slave
 from .slaves.fmu_arrays import array_elements
 from .slaves.fmu_common import FmuSlave
-from .slaves.fmu_factory import _apply_start_values, _check_map, choose_interface
+from .slaves.fmu_factory import apply_start_values, check_map, choose_interface
 from .slaves.mapped import MappedSlave
 
 
@@ -66,9 +66,9 @@ def _described_slave(component: ComponentConfig, xml: Path, source: Path | None)
     kind = choose_interface(component, md, source)
     slave: Slave = DescribedFmuSlave(component.name, component.fmu or xml, md, kind)
     if component.map:
-        _check_map(slave, component, source)
+        check_map(slave, component, source)
         slave = MappedSlave(slave, component.map)
-    _apply_start_values(slave, component, source)
+    apply_start_values(slave, component, source)
     return slave
 
 
@@ -108,3 +108,6 @@ class DescribedFmuSlave(FmuSlave):
 
     def do_step(self, t: float, dt: float) -> None:
         self.setup(t, t + dt)
+
+    def _kernel(self, inputs: list[int], outputs: list[int]) -> str:
+        return "not built yet"

@@ -109,7 +109,9 @@ def test_debug_shows_the_traceback(tmp_path):
 
 
 def test_a_run_killed_mid_way_keeps_every_row_it_wrote(tmp_path):
-    """SIGKILL (no cleanup at all): the rows flushed so far are complete and readable."""
+    """SIGKILL (no cleanup at all) on the generic path, which writes each row as it is
+    recorded: the rows so far are complete and readable. (The compiled path writes a chunk of
+    rows at a time; SIGKILL can lose the chunk being recorded: docs/failure_modes.md.)"""
     import os
     import signal
     import subprocess
@@ -125,7 +127,18 @@ def test_a_run_killed_mid_way_keeps_every_row_it_wrote(tmp_path):
     )
     env = dict(os.environ, PYTHONPATH=str(Path(__file__).parent))
     proc = subprocess.Popen(
-        [sys.executable, "-m", "fmrac_cosim", "run", str(cfg), "-o", str(tmp_path)], env=env
+        [
+            sys.executable,
+            "-m",
+            "fmrac_cosim",
+            "run",
+            str(cfg),
+            "-o",
+            str(tmp_path),
+            "--path",
+            "generic",
+        ],
+        env=env,
     )
     csv = tmp_path / "demo.csv"
     deadline = time.monotonic() + 30
@@ -158,10 +171,14 @@ def test_run_records_which_path_ran_and_fast_can_be_required(tmp_path, capsys, r
     generic = read_csv(str(tmp_path / "generic" / "tracking_fmrac.csv"))
     for name in generic.dtype.names:
         np.testing.assert_array_equal(fast[name], generic[name])
-    # user slaves are outside the fast path: requiring it is a one-line usage error
-    assert main(["run", str(write(tmp_path)), "-o", str(tmp_path), "--path", "fast"]) == 2
+    # a user slave outside the compiled subset: requiring the fast path is a one-line usage
+    # error naming it and why
+    counter = write(tmp_path, CONFIG.replace("user_slaves:Gain", "user_slaves:Counter"))
+    capsys.readouterr()
+    assert main(["run", str(counter), "-o", str(tmp_path), "--path", "fast"]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith("error: ") and len(err.splitlines()) == 1
+    assert err.startswith("error: fast path: component 'gain': step is outside the compiled")
+    assert len(err.splitlines()) == 1
 
 
 REFERENCE = Path(__file__).parent / "reference" / "rac_tracking_tanh.csv"

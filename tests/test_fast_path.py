@@ -380,7 +380,12 @@ def test_unsupported_after_build_falls_back(test_model_fmu: Callable[..., Path])
     with pytest.raises(FastPathUnsupported, match="m.twice is Integer"):
         run_fast(config_from_dict(document), None, progress=False)
     assert run_config(config_from_dict(document), None, progress=False).path == "generic"
-    ramp = {"stop_time": 0.1, "step_size": 0.01, "components": {"r": {"type": "user_slaves:Ramp"}}}
-    with pytest.raises(FastPathUnsupported, match="'r': Ramp offers no compiled form"):
-        run_fast(config_from_dict(ramp), None, progress=False)
-    assert run_config(config_from_dict(ramp), None, progress=False).path == "generic"
+    counter = {
+        "stop_time": 0.1,
+        "step_size": 0.01,
+        "components": {"c": {"type": "user_slaves:Counter"}},
+    }
+    with pytest.raises(FastPathUnsupported, match="'c': step is outside the compiled subset"):
+        run_fast(config_from_dict(counter), None, progress=False)
+    report = run_config(config_from_dict(counter), None, progress=False)
+    assert report.path == "generic" and "outside the compiled subset" in report.fast_path_reason

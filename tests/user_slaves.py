@@ -24,3 +24,17 @@ class Gain(PythonSlave):
 
     def step(self, t, dt, u):  # noqa: ANN001, ANN201
         return [math.nan if t >= self.p["nan_after"] else self.p["k"] * u[0]]
+
+
+class Counter(PythonSlave):
+    """Counts its steps in an attribute: outside the compiled subset (runs generic only)."""
+
+    INPUTS = {"u": 0.0}
+    OUTPUTS = {"n": 0.0}
+
+    def initialize(self, t0):  # noqa: ANN001, ANN201
+        self.count = 0
+
+    def step(self, t, dt, u):  # noqa: ANN001, ANN201
+        self.count += 1
+        return [float(self.count)]

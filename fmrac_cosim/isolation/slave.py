@@ -148,6 +148,9 @@ class _Child:
 class IsolatedSlave(Slave):
     """The FMU slave of ``component`` running in a child process (see the module docstring)."""
 
+    def compiled_form(self, inputs: np.ndarray, outputs: np.ndarray) -> str:
+        return "isolation 'process' (the FMU runs in another process, stepped from Python)"
+
     def __init__(self, component: ComponentConfig, source: Path | None) -> None:
         self.name = component.name
         timeout = component.timeout

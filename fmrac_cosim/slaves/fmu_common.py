@@ -173,8 +173,8 @@ class FmuSlave(Slave):
         version = self.archive.fmi_version
         for v in variables:
             if not real_scalars(version, [v]):
-                problem = f"{v.name!r} is not a {REAL_TYPE[version]} scalar"
-                return f"component {self.name!r}: {problem} (a compiled form exchanges only those)"
+                kind = f"{v.type}, not a {REAL_TYPE[version]} scalar"
+                return f"{self.name}.{v.name} is {kind} (a compiled form exchanges only those)"
         return [v.valueReference for v in variables]
 
     def compiled_failure(self, status: int, t: float, dt: float) -> None:

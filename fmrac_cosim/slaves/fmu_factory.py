@@ -60,23 +60,23 @@ def create_fmu_slave(component: ComponentConfig, source: Path | None) -> Slave:
         slave.solver_ignored = component.solver_given
     try:
         if component.map:
-            _check_map(slave, component, source)
+            check_map(slave, component, source)
             slave = MappedSlave(slave, component.map)
-        _apply_start_values(slave, component, source)
+        apply_start_values(slave, component, source)
     except BaseException:
         slave.end_simulation()
         raise
     return slave
 
 
-def _check_map(slave: Slave, component: ComponentConfig, source: Path | None) -> None:
+def check_map(slave: Slave, component: ComponentConfig, source: Path | None) -> None:
     names = [v.name for v in slave.variables]
     for ours, m in component.map.items():
         if m.name not in names:
             raise _no_variable(source, f"components.{component.name}.map.{ours}", m.name, names)
 
 
-def _apply_start_values(slave: Slave, component: ComponentConfig, source: Path | None) -> None:
+def apply_start_values(slave: Slave, component: ComponentConfig, source: Path | None) -> None:
     names = [v.name for v in slave.variables]
     for name, value in component.start_values.items():
         if name not in names:

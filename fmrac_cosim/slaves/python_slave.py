@@ -90,7 +90,8 @@ class PythonSlave(Slave):
         self.start_time, self.stop_time = start_time, stop_time
 
     def start_simulation(self) -> None:
-        self.s[:] = [float(v) for v in self.STATES.values()]
+        if self.STATES:
+            self.s[:] = [float(v) for v in self.STATES.values()]
         self.initialize(self.start_time)
 
     def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
