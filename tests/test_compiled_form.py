@@ -230,11 +230,11 @@ def test_a_failing_fmu_raises_what_do_step_raises(
 def test_reasons_for_no_compiled_form(test_model_fmu: Callable[..., Path]) -> None:
     cases = [
         (ModelExchangeSlave("c", test_model_fmu("TimeEvents", 2), {}, RK4), [], ["k"],
-         "component 'c': 'k' is not a Real scalar"),
+         "c.k is Integer, not a Real scalar"),
         (ModelExchangeSlave("v", test_model_fmu("Vector", 3), {}, RK4), ["u[2]"], [],
-         "component 'v': 'u[2]' is not a Float64 scalar"),
+         "v.u[2] is an array element, not a Float64 scalar"),
         (ModelExchangeSlave("b", test_model_fmu("BouncingBall", 2), {}, SolverConfig("cvode")),
-         [], ["h"], "component 'b': solver 'cvode' has no compiled form"),
+         [], ["h"], "solver 'cvode' has no compiled form"),
     ]  # fmt: skip
     for slave, inputs, outputs, reason in cases:
         slave.setup(0.0, 1.0)

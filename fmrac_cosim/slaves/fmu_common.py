@@ -173,8 +173,9 @@ class FmuSlave(Slave):
         version = self.archive.fmi_version
         for v in variables:
             if not real_scalars(version, [v]):
-                kind = f"{v.type}, not a {REAL_TYPE[version]} scalar"
-                return f"{self.name}.{v.name} is {kind} (a compiled form exchanges only those)"
+                what = "an array element" if hasattr(v, "element") else v.type
+                problem = f"{self.name}.{v.name} is {what}, not a {REAL_TYPE[version]} scalar"
+                return f"{problem} (a compiled form exchanges only those)"
         return [v.valueReference for v in variables]
 
     def compiled_failure(self, status: int, t: float, dt: float) -> None:

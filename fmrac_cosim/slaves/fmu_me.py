@@ -98,7 +98,7 @@ class ModelExchangeSlave(FmuSlave):
     def _kernel(self, inputs: list[int], outputs: list[int]) -> KernelParts | str:
         """:data:`~.rk4.me_kernel` on the rk4 integrator's arrays."""
         if self.solver.method != "rk4":
-            return f"component {self.name!r}: solver {self.solver.method!r} has no compiled form"
+            return f"solver {self.solver.method!r} has no compiled form (only rk4 is compiled)"
         from .rk4 import Rk4, me_kernel
 
         rk4 = self.integrator
