@@ -30,7 +30,6 @@ from collections.abc import Sequence
 import numpy as np
 from numba import carray, cfunc, njit, types
 
-from ..slaves.base import kernel_signature
 from .instance import FmuInstance
 from .native import (
     DO_STEP,
@@ -46,6 +45,7 @@ from .native import (
     failed,
     fmu_table,
     get_reals,
+    kernel_signature,
     set_reals,
 )
 

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import ctypes
+import functools
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -73,6 +75,16 @@ class MeModel:
         self._terminate = ctypes.c_int() if v == 2 else ctypes.c_bool()
 
     # -- evaluation -----------------------------------------------------------------------------
+    def raw_calls(self) -> dict[str, Callable[..., int]]:
+        """The state, derivative, indicator and nominal calls as functions of
+        ``(pointer, n)``, and ``set_time`` of ``(t)``, bound to the instance; each returns the
+        FMI status unchecked (for callbacks that must not raise, such as CVode's)."""
+        c = self._c
+        vectors = {"get_x": self._get_x, "set_x": self._set_x, "get_dx": self._get_dx,
+                   "get_z": self._get_z, "get_nominals": self._get_nominal}  # fmt: skip
+        calls = {name: functools.partial(fn, c) for name, fn in vectors.items()}
+        return {**calls, "set_time": functools.partial(self._set_time, c)}
+
     def derivatives(self, t: float, x_c: ctypes.Array, dx_c: ctypes.Array) -> None:
         """dx = f(t, x) with the inputs as currently set."""
         self._at_trial_point(t, x_c, self._get_dx, dx_c, self.nx, "dx")

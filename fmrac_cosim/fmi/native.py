@@ -70,6 +70,29 @@ FAILED_FN, FAILED_STATUS = 0, 1
 # what compiled FMU code returns: done, or a failed call (recorded); the protocol's TERMINATE
 # (slaves.base, 1) when the FMU asked to stop
 OK, FMI_ERROR = 0, 2
+
+# -- the kernel ABI: how compiled code calls a slave's step by address ----------------------
+_F64 = types.float64
+_F64P = types.CPointer(types.float64)
+
+TERMINATE = 1
+
+
+def kernel_signature(state: types.Type = _F64, parameters: types.Type = _F64) -> types.Signature:
+    """``int32 kernel(double t, double dt, double *u, double *y, S *s, P *p)``.
+
+    Every compiled step has this C signature: ``u``, ``y`` the float64 inputs and outputs,
+    ``s``, ``p`` the slave's state and parameter memory, typed as the kernel reads them (a
+    numba record type for a structured parameter array, say); all pointers, so one call
+    convention. Status 0: done; :data:`TERMINATE`: the slave asked to stop at ``t + dt``;
+    any other: failed (see :meth:`Slave.compiled_failure`).
+    """
+    return types.int32(_F64, _F64, _F64P, _F64P, types.CPointer(state), types.CPointer(parameters))
+
+
+#: the signature with float64 state and parameters (kernel slaves)
+KERNEL_SIGNATURE = kernel_signature()
+
 # the event scratch in float64 words: event info (int32 flags, the next time in word 3), flags
 EVENT_WORDS = 5
 

@@ -37,28 +37,12 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from numba import types
 
-_F64 = types.float64
-_F64P = types.CPointer(types.float64)
+from ..fmi.native import KERNEL_SIGNATURE, TERMINATE, kernel_signature
 
-TERMINATE = 1
-
-
-def kernel_signature(state: types.Type = _F64, parameters: types.Type = _F64) -> types.Signature:
-    """``int32 kernel(double t, double dt, double *u, double *y, S *s, P *p)``.
-
-    Every compiled step has this C signature: ``u``, ``y`` the float64 inputs and outputs,
-    ``s``, ``p`` the slave's state and parameter memory, typed as the kernel reads them (a
-    numba record type for a structured parameter array, say); all pointers, so one call
-    convention. Status 0: done; :data:`TERMINATE`: the slave asked to stop at ``t + dt``;
-    any other: failed (see :meth:`Slave.compiled_failure`).
-    """
-    return types.int32(_F64, _F64, _F64P, _F64P, types.CPointer(state), types.CPointer(parameters))
-
-
-#: the signature with float64 state and parameters (kernel slaves)
-KERNEL_SIGNATURE = kernel_signature()
+__all__ = [
+    "KERNEL_SIGNATURE", "TERMINATE", "CompiledForm", "Slave", "Variable", "kernel_signature",
+]  # fmt: skip
 
 Causality = Literal["input", "output", "parameter", "local", "independent"]
 VariableType = Literal["Real", "Integer", "Boolean", "String"]

@@ -105,19 +105,19 @@ def _stop_at(solver: object, t_stop: float) -> None:
 class CvodeIntegrator:
     def __init__(self, model: MeModel, solver: SolverConfig) -> None:
         self.m, self.solver = model, solver
-        c, m = model._c, model
+        raw = model.raw_calls()
         self.failures = f = _Failures(model)
         solver_class = _solver_class()
         solver_class.failures = f  # read by f() from the first evaluation on (in __init__)
         self._solver = solver_class(
             nx=model.nx,
             nz=model.nz,
-            get_x=lambda px, nx: f.check(m._get_x(c, px, nx), "get_x"),
-            set_x=lambda px, nx: f.check(m._set_x(c, px, nx), "x"),
-            get_dx=lambda px, nx: f.check(m._get_dx(c, px, nx), "dx"),
-            get_z=lambda pz, nz: f.check(m._get_z(c, pz, nz), "z"),
-            get_nominals=lambda px, nx: f.check(m._get_nominal(c, px, nx), "nominals"),
-            set_time=lambda t: f.set_time(m._set_time(c, t), t),
+            get_x=lambda px, nx: f.check(raw["get_x"](px, nx), "get_x"),
+            set_x=lambda px, nx: f.check(raw["set_x"](px, nx), "x"),
+            get_dx=lambda px, nx: f.check(raw["get_dx"](px, nx), "dx"),
+            get_z=lambda pz, nz: f.check(raw["get_z"](pz, nz), "z"),
+            get_nominals=lambda px, nx: f.check(raw["get_nominals"](px, nx), "nominals"),
+            set_time=lambda t: f.set_time(raw["set_time"](t), t),
             input=_HeldInputs(),
             startTime=model.instance.time,
             relativeTolerance=solver.rtol,
