@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from ..config.model import ComponentConfig
+from ..config.overrides import did_you_mean
 from ..errors import ConfigError
 from ..fmi.archive import read_description
 from ..fmi.instance import Kind
@@ -86,6 +87,5 @@ def apply_start_values(slave: Slave, component: ComponentConfig, source: Path | 
 
 
 def _no_variable(source: Path | None, key: str, name: str, names: list[str]) -> ConfigError:
-    from ..master.system import did_you_mean
-
-    return ConfigError(source, key, f"the FMU has no variable {name!r}{did_you_mean(name, names)}")
+    hint = did_you_mean(name, names, lead=None)
+    return ConfigError(source, key, f"the FMU has no variable {name!r}{hint}")
