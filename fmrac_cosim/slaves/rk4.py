@@ -106,8 +106,15 @@ def _deriv(f, rs, t, x, dx) -> bool:  # noqa: ANN001
 
 
 @njit(cache=True)
+def _copy(dst, src) -> None:  # noqa: ANN001
+    """``dst[:] = src`` for arrays of one size (a loop: no shape check to compile)."""
+    for i in range(dst.size):
+        dst[i] = src[i]
+
+
+@njit(cache=True)
 def _set_point(f, rs, t, xs, x) -> bool:  # noqa: ANN001
-    x[:] = xs
+    _copy(x, xs)
     return _set_tx(f, rs, t, x)
 
 
@@ -118,7 +125,7 @@ def _rk4(f, rs, w, t, h) -> bool:  # noqa: ANN001
     x0, xs, k1, k2 = _row(w, 0, n), _row(w, 1, n), _row(w, 2, n), _row(w, 3, n)
     k3, k4 = _row(w, 4, n), _row(w, 5, n)
     if h <= 0.0:
-        xs[:] = x0
+        _copy(xs, x0)
         return False
     # at the start point the FMU already holds (t, x0): only the derivatives are needed
     failure = _get_dx(f, rs, k1) if rs[S_AT_X0] != 0.0 else _deriv(f, rs, t, x0, k1)
@@ -163,22 +170,22 @@ def _locate(f, rs, w, zw, t, t_right) -> tuple[float, bool]:  # noqa: ANN001
     x, xs, x_old, x_right = _row(w, 0, n), _row(w, 1, n), _row(w, 6, n), _row(w, 7, n)
     z, z_old, z_trial = _row(zw, 0, nz), _row(zw, 1, nz), _row(zw, 2, nz)
     left, right = t, t_right
-    x_right[:] = xs
+    _copy(x_right, xs)
     rs[S_AT_X0] = 0.0
     tol = rs[S_TOL]
     while right - left > tol * max(1.0, abs(right)):
         mid = 0.5 * (left + right)
-        x[:] = x_old
+        _copy(x, x_old)
         if _rk4(f, rs, w, t, mid - t) or _set_point(f, rs, mid, xs, _row(w, 8, n)):
             return right, True
         if _indicators(f, rs, z_trial):
             return right, True
         if _crossed(z_old, z_trial):
             right = mid
-            x_right[:] = xs
+            _copy(x_right, xs)
         else:
             left = mid
-    x[:] = x_old
+    _copy(x, x_old)
     if _set_point(f, rs, right, x_right, x):
         return right, True
     return right, _indicators(f, rs, z)
@@ -217,8 +224,8 @@ def _substep(f, rs, w, zw, ev, t, t_end, version) -> tuple[float, int]:  # noqa:
     slack = tol * max(1.0, abs(t_end))
     time_event = not np.isnan(te) and te <= t_end + slack
     t_next = t_end if (not time_event or te >= t_end - slack) else max(te, t)
-    z_old[:] = z
-    x_old[:] = x
+    _copy(z_old, z)
+    _copy(x_old, x)
     if _rk4(f, rs, w, t, t_next - t) or _set_point(f, rs, t_next, xs, x):
         return t_next, FMI_ERROR
     state_event = False
