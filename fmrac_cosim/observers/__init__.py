@@ -108,6 +108,9 @@ class MetadataWriter:
     def record(self, t: float, row: np.ndarray) -> None:
         """The sidecar does not follow every row."""
 
+    def record_rows(self, rows: np.ndarray) -> None:
+        """Nor every chunk."""
+
     def finished(self, outcome: RunOutcome) -> None:
         self._doc.update(
             status=outcome.status,

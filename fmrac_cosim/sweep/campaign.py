@@ -12,8 +12,9 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import threading
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -162,11 +163,10 @@ def run_sweep(
     report = resume(campaign, retry_failed)
     todo = [task for task in campaign.tasks if task.run_id not in report.skipped]
     done = {record.run_id: record for record in report.records}
-    if todo and workers != 0:  # compile once here, before the workers load it from the cache
-        first = todo[0]
-        warm_up([config_from_dict(first.document, first.source, first.overrides)])
+    warming = _warm_up_meanwhile(todo) if todo and workers != 0 else None
     try:
-        for record in execute(todo, workers=workers, scheduler=scheduler, progress=progress):
+        runs = execute(todo, workers=workers, scheduler=scheduler, progress=progress, ready=warming)
+        for record in runs:
             done[record.run_id] = record
             report.ran.append(record.run_id)
     except KeyboardInterrupt:
@@ -177,6 +177,31 @@ def run_sweep(
     if plots and not report.interrupted:
         report.plots = _default_plots(campaign, report.summary)
     return report
+
+
+def _warm_up_meanwhile(tasks: Sequence[RunTask]) -> Callable[[], None]:
+    """Compile (or load) the runs' kernels here while the cluster starts; the returned call
+    waits for it (and raises what it raised) before the workers get tasks, so that they load
+    the kernels from numba's cache instead of each compiling them."""
+    first = tasks[0]
+    config = config_from_dict(first.document, first.source, first.overrides)
+    failures: list[BaseException] = []
+
+    def work() -> None:
+        try:
+            warm_up([config])
+        except BaseException as exc:  # raised by wait(), in the caller's thread
+            failures.append(exc)
+
+    thread = threading.Thread(target=work, name="warm-up", daemon=True)
+    thread.start()
+
+    def wait() -> None:
+        thread.join()
+        if failures:
+            raise failures[0]
+
+    return wait
 
 
 def resume(campaign: Campaign, retry_failed: bool = False) -> SweepReport:

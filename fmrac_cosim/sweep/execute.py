@@ -12,7 +12,7 @@ import logging
 import os
 import secrets
 import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
@@ -44,17 +44,19 @@ def execute(
     workers: int | None = None,
     scheduler: str | None = None,
     progress: bool | None = None,
+    ready: Callable[[], None] | None = None,
 ) -> Iterator[RunRecord]:
     """Run ``tasks``; yield each run's record as it finishes (in finishing order).
 
     ``workers=0`` runs them here one after the other (for debugging and baselines).
+    ``ready`` is called once the cluster is up, before any task is submitted.
     """
     if not tasks:
         return
     bar = _progress_bar(len(tasks), progress)
     bad = 0
     try:
-        for record in _records(tasks, workers, scheduler):
+        for record in _records(tasks, workers, scheduler, ready or (lambda: None)):
             bad += record.status != "completed"
             bar.update(1)
             if bad:
@@ -65,15 +67,17 @@ def execute(
 
 
 def _records(
-    tasks: Sequence[RunTask], workers: int | None, scheduler: str | None
+    tasks: Sequence[RunTask], workers: int | None, scheduler: str | None, ready: Callable[[], None]
 ) -> Iterator[RunRecord]:
     if workers == 0 and not scheduler:
+        ready()
         for task in tasks:
             yield run_point(task)
         return
     from dask.distributed import as_completed
 
     with connect(workers, scheduler) as client:
+        ready()
         token = secrets.token_hex(4)
         futures = {
             client.submit(run_point, task, key=f"sweep-{task.run_id}-{token}", pure=False): task
