@@ -1,4 +1,4 @@
-"""The fast path (fmrac_cosim.fast) against the generic path: the same numbers, 0 difference.
+"""The fast path (the compiled loop) against the generic path: the same numbers, 0 difference.
 
 The robot FMU (FMI 2 and 3, Model Exchange and a Co-Simulation build of it) with the built-in
 controllers (every membership shape and reference signal), Jacobi and another Gauss-Seidel

@@ -2,7 +2,7 @@
  * The floor of issue 6: the paper's closed loop as one plain C program, no FMI, no Python.
  *
  * Robot (49): the plant's own physics (plant_models/TwoLinkRobot/model.c, compiled in, called
- * directly, no FMI glue), integrated exactly like fmrac_cosim.slaves.integrators.Rk4: RK4 with
+ * directly, no FMI glue), integrated exactly like fmrac_cosim/slaves/rk4.py: RK4 with
  * substeps, time events cut the step, state events bisected to event_tol taking the right end
  * point, then the event update. Reference models: RK4 with substeps, r at the stage times.
  * Controller: FMRAC or RAC per docs/controllers.md, sampled at t_k (Gauss-Seidel order ctrl,

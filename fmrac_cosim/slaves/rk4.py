@@ -5,8 +5,8 @@ substeps, time events cut the step, state events (an indicator changing sign) bi
 the event tolerance taking the right end point, ``completedIntegratorStep`` after each
 accepted step, and the event iteration where an event happened. FMI 2 and FMI 3 differ only
 in the event update's arguments (:mod:`fmrac_cosim.fmi.native`). The ME slave's ``rk4``
-integrator (:class:`Rk4`), its compiled form (:data:`me_kernel`) and the fast path
-(``fast/nodes.py``) all run it.
+integrator (:class:`Rk4`, the generic path) and its compiled form (:data:`me_kernel`, the
+compiled loop) both run it.
 
 Arrays of one FMU: ``f`` its address table (:func:`~fmrac_cosim.fmi.native.fmu_table`),
 ``rs`` the state vector (``S_*``), ``w`` 9 rows of nx (states and work rows) and ``zw`` 3
