@@ -3,17 +3,21 @@
 numba's ``cache=True`` checks only the source file of the function it loads; a kernel that
 calls a kernel of another module keeps a stale copy when that module changes. Before the
 kernels are compiled or loaded, :func:`refresh` drops every cached kernel of these modules if
-any of their source files changed.
+any of their source files changed. :func:`is_warm` and :func:`mark_warm` remember which kinds
+of system have run since then, so that a warm-up that would only load cached kernels is
+skipped.
 """
 
 from __future__ import annotations
 
 import functools
 import hashlib
+import os
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
 STAMP = PACKAGE / "__pycache__" / "numba_sources.sha256"
+WARMED = PACKAGE / "__pycache__" / "numba_warmed.txt"
 
 
 @functools.cache
@@ -35,7 +39,31 @@ def refresh() -> None:
         for path in sources:
             for cached in path.parent.glob(f"__pycache__/{path.stem}.*.nb[ic]"):
                 cached.unlink(missing_ok=True)
+        WARMED.unlink(missing_ok=True)
         STAMP.parent.mkdir(exist_ok=True)
         STAMP.write_text(digest.hexdigest())
     except OSError:  # a read-only install: numba falls back to compiling in memory
+        pass
+
+
+def _line(key: str) -> str:
+    return f"{os.environ.get('NUMBA_CACHE_DIR', '')}|{key}"
+
+
+def is_warm(key: str) -> bool:
+    """Whether a system of this kind (``key``) has run, and so filled the cache, since the
+    sources last changed (and with the same ``NUMBA_CACHE_DIR``)."""
+    refresh()
+    try:
+        return _line(key) in WARMED.read_text().splitlines()
+    except OSError:
+        return False
+
+
+def mark_warm(key: str) -> None:
+    """Remember that a system of this kind has run (nothing if the folder is read-only)."""
+    try:
+        with WARMED.open("a") as file:
+            file.write(_line(key) + "\n")
+    except OSError:
         pass

@@ -13,6 +13,7 @@ from .errors import ConfigError, FmracError
 from .master.algorithm import make_algorithm
 from .master.execution import PATHS, Action, Execution, TimeGrid
 from .master.system import System, did_you_mean, end_slaves
+from .numba_cache import is_warm, mark_warm
 from .observers import (
     CsvWriter,
     MetadataWriter,
@@ -194,22 +195,20 @@ def run_config(
 def warm_up(configs: Sequence[RunConfig]) -> float:
     """Compile, or load from numba's disk cache, what runs of ``configs`` execute; seconds.
 
-    Each distinct set of components runs two steps here, with a CSV in a temporary folder:
-    worker processes started afterwards load the compiled code from the cache instead of
-    each compiling it again.
+    Each distinct kind of system that has not run since the compiled modules last changed
+    (:func:`fmrac_cosim.numba_cache.is_warm`) runs two steps here, with a CSV in a temporary
+    folder: worker processes started afterwards load the compiled code from the cache instead
+    of each compiling it again.
     """
     started = time.perf_counter()
-    seen: set[tuple] = set()
     with tempfile.TemporaryDirectory(prefix="fmrac_cosim_warm_") as folder:
-        for config in configs:
-            key = tuple((n, c.type, str(c.fmu), c.interface) for n, c in config.components.items())
-            if key in seen:
+        for key, config in {c.kinds_key: c for c in configs}.items():
+            if is_warm(key):
                 continue
-            seen.add(key)
             short = replace(config, stop_time=config.start_time + 2 * config.step_size, events=())
-            run_config(
-                replace(short, output_interval=config.step_size), Path(folder), progress=False
-            )
+            short = replace(short, output_interval=config.step_size)
+            run_config(short, Path(folder), progress=False)
+            mark_warm(key)
     return time.perf_counter() - started
 
 

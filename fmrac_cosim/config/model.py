@@ -126,6 +126,15 @@ class RunConfig:
         """Record every ``output_every``-th communication point."""
         return round(self.output_interval / self.step_size)
 
+    @property
+    def kinds_key(self) -> str:
+        """The kinds of its components: what decides which compiled code a run uses."""
+        kinds = (
+            f"{c.type or 'fmu'}/{c.interface}/{c.solver.method}/{c.isolation}"
+            for c in self.components.values()
+        )
+        return ",".join(sorted(kinds))
+
     def time_at(self, k: int) -> float:
         """``t_k = start + k h``, exact at the end point."""
         if k == self.n_steps:

@@ -240,7 +240,15 @@ def _plain(value: Any) -> Any:
     return str(value)
 
 
-from .csv import CsvWriter  # noqa: E402  (it needs nothing of the above but is part of the set)
+def __getattr__(name: str) -> Any:
+    """``CsvWriter`` on first use: it brings numba (its compiled formatting) with it, which
+    processes that only read results (a sweep's parent) do not need."""
+    if name == "CsvWriter":
+        from .csv import CsvWriter
+
+        return CsvWriter
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "NO_SINK", "CsvWriter", "MetadataWriter", "Observer", "ProgressBar", "Recorder", "RunInfo",

@@ -25,7 +25,7 @@ from ..build import build_stale
 from ..config.loader import config_from_dict, read_document
 from ..config.model import RunConfig
 from ..config.overrides import config_error, did_you_mean
-from ..runner import warm_up
+from ..numba_cache import is_warm
 from .execute import describe_cluster, execute
 from .points import RunPoint, check_points, expand, run_document
 from .spec import SweepSpec, parse_sweep
@@ -163,7 +163,7 @@ def run_sweep(
     report = resume(campaign, retry_failed)
     todo = [task for task in campaign.tasks if task.run_id not in report.skipped]
     done = {record.run_id: record for record in report.records}
-    warming = _warm_up_meanwhile(todo) if todo and workers != 0 else None
+    warming = _warm_up_meanwhile(todo) if todo and workers != 0 else None  # None: warm
     try:
         runs = execute(todo, workers=workers, scheduler=scheduler, progress=progress, ready=warming)
         for record in runs:
@@ -179,15 +179,20 @@ def run_sweep(
     return report
 
 
-def _warm_up_meanwhile(tasks: Sequence[RunTask]) -> Callable[[], None]:
-    """Compile (or load) the runs' kernels here while the cluster starts; the returned call
-    waits for it (and raises what it raised) before the workers get tasks, so that they load
-    the kernels from numba's cache instead of each compiling them."""
+def _warm_up_meanwhile(tasks: Sequence[RunTask]) -> Callable[[], None] | None:
+    """Compile the runs' kernels here while the cluster starts, unless numba's cache already
+    has them (None); the returned call waits for it (and raises what it raised) before the
+    workers get tasks, so that they load the kernels from the cache instead of each
+    compiling them."""
     first = tasks[0]
     config = config_from_dict(first.document, first.source, first.overrides)
+    if is_warm(config.kinds_key):
+        return None
     failures: list[BaseException] = []
 
     def work() -> None:
+        from ..runner import warm_up  # the compiled code: imported only to compile it
+
         try:
             warm_up([config])
         except BaseException as exc:  # raised by wait(), in the caller's thread

@@ -23,7 +23,7 @@ import yaml
 
 from ..config.loader import config_from_dict
 from ..config.model import RunConfig
-from ..config.overrides import config_error
+from ..config.overrides import StrictLoader, config_error
 from ..errors import ConfigError
 from .spec import SweepSpec
 
@@ -90,9 +90,21 @@ def _short(value: Any) -> str:
 
 
 def format_value(value: Any) -> str:
-    """``value`` as YAML text that reads back as the same value (flow style, one line)."""
+    """``value`` as YAML text that reads back as the same value (flow style, one line).
+
+    PyYAML writes some strings plainly that it then reads as something else (``"0\xa0"``
+    reads back as ``0``); those are written as JSON, which YAML reads as written."""
     text = yaml.safe_dump(value, default_flow_style=True, width=math.inf, allow_unicode=True)
-    return text.strip().removesuffix("\n...").strip()
+    text = text.strip().removesuffix("\n...").strip()
+    return text if _reads_back(text, value) else json.dumps(value, ensure_ascii=True)
+
+
+def _reads_back(text: str, value: Any) -> bool:
+    try:
+        loaded = yaml.load(text, Loader=StrictLoader)  # as --set reads it
+    except yaml.YAMLError:
+        return False
+    return loaded == value or repr(loaded) == repr(value)  # repr: NaN is not NaN
 
 
 # -- checking every point's config --------------------------------------------------------
