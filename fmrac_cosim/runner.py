@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import tempfile
 import time
 from collections.abc import Sequence
@@ -165,6 +166,8 @@ def run_config(
     """
     if path not in PATHS:
         raise ValueError(f"path: expected one of {', '.join(PATHS)}, got {path!r}")
+    if outdir is not None:
+        check_output(Path(outdir), config.name)
     system = build_system(config)
     try:
         actions = scenario_actions(config, system)
@@ -190,6 +193,27 @@ def run_config(
     events = sum(slave.events_handled for slave in system.slaves.values())
     kind, reason = execution.stepping.path, execution.fast_path_reason
     return RunReport(outcome, recorder.result(), csv, meta, kind, reason, events)
+
+
+def check_output(outdir: Path, name: str) -> None:
+    """The run can write ``outdir/<name>.csv`` and ``.meta.yaml`` (``outdir`` created when the
+    run starts); otherwise a ConfigError naming the path (exit 2). Nothing is written."""
+    if not outdir.exists():
+        parent = next(p for p in outdir.absolute().parents if p.exists())
+        if not parent.is_dir():
+            raise ConfigError(outdir, "-o", f"cannot create the folder ({parent} is a file)")
+        if not os.access(parent, os.W_OK | os.X_OK):
+            raise ConfigError(
+                outdir, "-o", f"cannot create the folder (no write access to {parent})"
+            )
+        return
+    if not outdir.is_dir():
+        raise ConfigError(outdir, "-o", "is a file, expected a folder for the results")
+    for result in (outdir / f"{name}.csv", outdir / f"{name}.meta.yaml"):
+        if result.is_dir():
+            raise ConfigError(result, "-o", "is a folder, expected a file the run writes")
+    if not os.access(outdir, os.W_OK | os.X_OK):
+        raise ConfigError(outdir, "-o", "cannot write into the folder (permission denied)")
 
 
 def warm_up(configs: Sequence[RunConfig]) -> float:

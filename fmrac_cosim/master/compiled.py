@@ -9,6 +9,7 @@ for after ``start_simulation``; otherwise :func:`compiled_stepping` raises
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from typing import Protocol
 
@@ -21,6 +22,8 @@ from .schedule import TimeGrid
 from .system import System
 
 ROWS_PER_CHUNK = 4096
+CHUNK_SECONDS = 0.1  # the work of one chunk, about: a stop request waits at most that
+MIN_STEPS_PER_CHUNK, MAX_STEPS_PER_CHUNK = 1_000, 50_000_000
 
 
 class FastPathUnsupported(FmracError, NotImplementedError):
@@ -134,6 +137,7 @@ class CompiledStepping:
         self.tables = tables
         self.rows = np.zeros((ROWS_PER_CHUNK, 1 + tables.cols.size))
         self.failure = np.zeros(2, dtype=np.int64)
+        self.steps_per_chunk = MIN_STEPS_PER_CHUNK
 
     def advance(self, run: RunControl, k: int, k_end: int) -> int:
         """Steps ``k .. k_end - 1`` (or until a stop is requested); the steps reached."""
@@ -141,20 +145,30 @@ class CompiledStepping:
         t.load()
         args = (grid.start, grid.step, grid.stop, grid.n_steps, grid.output_every, run.bound)
         while k < k_end:
+            started = time.perf_counter()
+            chunk_end = min(k_end, k + self.steps_per_chunk)
             code, k, n = cl.run_chunk(
-                t.packed, args, run.csv_sink, self.rows, self.failure, k, k_end
+                t.packed, args, run.csv_sink, self.rows, self.failure, k, chunk_end
             )
+            self._pace(time.perf_counter() - started)
             t.store()
             self._advanced(grid.time_at(k))
             run.rows_done(k, self.rows[:n])
             if code == cl.FAILED:
                 self._fail(grid.start + k * grid.step, grid.step)
             if code == cl.DIVERGED:
-                time = grid.time_at(k)
-                raise DivergenceError(run.divergence_message(time), time=time)
+                reached = grid.time_at(k)
+                raise DivergenceError(run.divergence_message(reached), time=reached)
             if run.stop_requested:
                 break
         return k
+
+    def _pace(self, seconds: float) -> None:
+        """Steps per chunk for about CHUNK_SECONDS of work, so that a stop request (Ctrl-C)
+        is seen within that, however rarely rows are recorded."""
+        scale = CHUNK_SECONDS / max(seconds, 1e-6)
+        steps = int(self.steps_per_chunk * min(scale, 4.0))
+        self.steps_per_chunk = min(max(steps, MIN_STEPS_PER_CHUNK), MAX_STEPS_PER_CHUNK)
 
     def _advanced(self, time: float) -> None:
         for slave in self.tables.system.slaves.values():

@@ -209,8 +209,8 @@ class Execution:
         return f"diverged at t = {t:.9g} s: {self._offender(self.bound)}"
 
     def _status_after_loop(self, t: float) -> tuple[str, str]:
-        if self._stop_reason is None:
-            return "completed", ""
+        if self._stop_reason is None or self._steps_done == self.grid.n_steps:
+            return "completed", ""  # a stop requested after the last step changes nothing
         return "interrupted", f"interrupted by {self._stop_reason} at t = {t:.9g} s"
 
     # -- per step ---------------------------------------------------------------------------------

@@ -1,0 +1,107 @@
+"""The output is checked before a run starts (issue 14, 4), and Ctrl-C acts promptly on the
+compiled path too, also with a large output interval (issue 14, 12)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from fmrac_cosim.cli import main
+
+HERE = Path(__file__).resolve().parent
+
+CONFIG = """
+name: lp
+stop_time: 1.0
+step_size: 0.01
+output_interval: 0.01
+components:
+  lp: {type: "user_kernels:LowPass", parameters: {tau: 0.5, u: 1.0}}
+"""
+
+
+def write(folder: Path, text: str = CONFIG) -> Path:
+    path = folder / "lp.yaml"
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def run_cli(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
+    code = main(args)
+    return code, capsys.readouterr().err.strip()
+
+
+@pytest.fixture(autouse=True)
+def user_modules(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.syspath_prepend(str(HERE))
+
+
+def test_output_that_is_a_file_is_refused_before_the_run(tmp_path, capsys) -> None:
+    target = tmp_path / "out"
+    target.write_text("not a folder")
+    code, err = run_cli(["run", str(write(tmp_path)), "-o", str(target)], capsys)
+    assert code == 2 and len(err.splitlines()) == 1
+    assert err == f"error: {target}: -o: is a file, expected a folder for the results"
+    assert target.read_text() == "not a folder"
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".meta.yaml"])
+def test_a_result_path_that_is_a_folder_is_refused(tmp_path, capsys, suffix: str) -> None:
+    out = tmp_path / "out"
+    (out / f"lp{suffix}").mkdir(parents=True)
+    code, err = run_cli(["run", str(write(tmp_path)), "-o", str(out)], capsys)
+    assert code == 2 and len(err.splitlines()) == 1
+    assert err == f"error: {out / f'lp{suffix}'}: -o: is a folder, expected a file the run writes"
+    assert sorted(p.name for p in out.iterdir()) == [f"lp{suffix}"]  # nothing else written
+
+
+def test_an_output_folder_that_cannot_be_created_is_refused(tmp_path, capsys) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    code, err = run_cli(["run", str(write(tmp_path)), "-o", str(blocker / "sub")], capsys)
+    assert code == 2 and len(err.splitlines()) == 1
+    assert err.startswith(f"error: {blocker / 'sub'}: -o: cannot create the folder (")
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_a_read_only_output_folder_is_refused(tmp_path, capsys) -> None:
+    out = tmp_path / "ro"
+    out.mkdir()
+    out.chmod(0o500)
+    try:
+        code, err = run_cli(["run", str(write(tmp_path)), "-o", str(out)], capsys)
+    finally:
+        out.chmod(0o700)
+    assert code == 2 and err.startswith(f"error: {out}: -o: cannot write into the folder")
+
+
+def test_ctrl_c_acts_within_a_second_on_the_compiled_path(tmp_path) -> None:
+    """One row per 1e5 s of a 1e9-step run: the compiled loop must still look up often."""
+    long = CONFIG.replace("stop_time: 1.0", "stop_time: 1.0e7").replace(
+        "output_interval: 0.01", "output_interval: 1.0e5"
+    )
+    env = dict(os.environ, PYTHONPATH=str(HERE))
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "fmrac_cosim", "run", str(write(tmp_path, long))]
+    proc = subprocess.Popen([*command, "-o", str(out), "--path", "fast"], env=env)
+    meta = out / "lp.meta.yaml"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (meta.exists() and "running" in meta.read_text()):
+        time.sleep(0.05)
+    time.sleep(0.5)
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    proc.wait(timeout=30)
+    took = time.monotonic() - sent
+    assert proc.returncode == 1
+    doc = yaml.safe_load(meta.read_text())
+    assert doc["status"] == "interrupted" and doc["steps_done"] < 1e9
+    assert took < 1.5, f"took {took:.2f} s to stop"
