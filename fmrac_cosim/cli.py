@@ -21,7 +21,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     config = load_config(args.config, args.set or ())
     build_stale(config)  # a missing or stale bundled FMU, one line each on stderr
-    report = run_config(config, Path(args.output), path=args.path)
+    report = run_config(config, Path(args.output), path=args.path, keep_rows=False)
     outcome = report.outcome
     if not outcome.ok:
         kept = outcome.last_recorded
@@ -149,7 +149,7 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("run", help="run a YAML configuration")
     p.add_argument("config")
     p.add_argument("-o", "--output", default="results", help="output folder (default: results)")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a value")
+    p.add_argument("--set", action="extend", nargs="+", metavar="KEY=VALUE", help="override values")
     p.add_argument(
         "--path",
         choices=["auto", "generic", "fast"],
@@ -161,7 +161,7 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("validate", help="check a configuration without running it")
     p.add_argument("config")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE")
+    p.add_argument("--set", action="extend", nargs="+", metavar="KEY=VALUE")
     p.set_defaults(func=_cmd_validate)
 
     p = sub.add_parser("info", help="show an FMU's interfaces, platforms, sources, variables")

@@ -9,6 +9,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import numpy as np
+
 from .config.model import ComponentConfig, RunConfig, VariableRef
 from .errors import ConfigError, FmracError
 from .master.algorithm import make_algorithm
@@ -154,8 +156,12 @@ def run_config(
     progress: bool | None = None,
     extra_observers: Sequence[Observer] = (),
     path: str = "auto",
+    keep_rows: bool = True,
 ) -> RunReport:
     """Run ``config``; write ``<outdir>/<name>.csv`` and ``.meta.yaml`` if ``outdir`` is given.
+
+    ``keep_rows=False``: the report's result holds no rows (they are in the CSV), so memory
+    stays flat however long the run (the CLI's ``run``).
 
     ``path``: ``"auto"`` advances the system in the compiled loop when every slave offers a
     compiled form, else step by step in Python; ``"generic"`` or ``"fast"`` force one
@@ -177,7 +183,9 @@ def run_config(
         system.end_all()
         raise
     recorder = Recorder()
-    observers: list[Observer] = [recorder, *extra_observers, ProgressBar(progress)]
+    observers: list[Observer] = [*extra_observers, ProgressBar(progress)]
+    if keep_rows:
+        observers.insert(0, recorder)
     csv = meta = None
     if outdir is not None:
         csv, meta = Path(outdir) / f"{config.name}.csv", Path(outdir) / f"{config.name}.meta.yaml"
@@ -192,7 +200,8 @@ def run_config(
     outcome = execution.run()
     events = sum(slave.events_handled for slave in system.slaves.values())
     kind, reason = execution.stepping.path, execution.fast_path_reason
-    return RunReport(outcome, recorder.result(), csv, meta, kind, reason, events)
+    result = recorder.result() if keep_rows else RunResult(np.zeros(0), {}, outcome)
+    return RunReport(outcome, result, csv, meta, kind, reason, events)
 
 
 def check_output(outdir: Path, name: str) -> None:

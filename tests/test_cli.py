@@ -212,3 +212,18 @@ def test_plot_writes_a_png(tmp_path):
     assert main(["plot", str(REFERENCE), "-o", str(target), "--signals", "robot.q1"]) == 0
     assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert main(["plot", str(REFERENCE), "-o", str(target), "--signals", "robot.q9"]) == 2
+
+
+def test_set_takes_several_items_after_one_flag_and_the_flag_repeated(tmp_path):
+    cfg = write(tmp_path)
+    out = tmp_path / "several"
+    assert main(["run", str(cfg), "-o", str(out), "--set", "stop_time=0.5", "ramp.rate=2"]) == 0
+    assert main(["validate", str(cfg), "--set", "stop_time=0.5", "ramp.rate=2"]) == 0
+    data = read_csv(str(out / "demo.csv"))
+    assert data["time"][-1] == 0.5 and data["ramp.y"][-1] == pytest.approx(1.0)
+    again = tmp_path / "repeated"
+    assert (
+        main(["run", str(cfg), "-o", str(again), "--set", "stop_time=0.5", "--set", "ramp.rate=2"])
+        == 0
+    )
+    assert (again / "demo.csv").read_text() == (out / "demo.csv").read_text()

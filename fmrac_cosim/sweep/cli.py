@@ -30,7 +30,9 @@ def add_sweep_parser(subparsers: Any) -> None:
     where.add_argument(
         "--scheduler", metavar="ADDRESS", help="an existing dask scheduler, e.g. tcp://host:8786"
     )
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override in every run")
+    p.add_argument(
+        "--set", action="extend", nargs="+", metavar="KEY=VALUE", help="override in every run"
+    )
     p.add_argument("--retry-failed", action="store_true", help="re-run runs recorded as failed")
     p.add_argument("--no-plots", action="store_true", help="do not draw the default figures")
     p.set_defaults(func=cmd_sweep)
