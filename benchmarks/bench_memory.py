@@ -52,7 +52,9 @@ def main() -> None:
             cli = [sys.executable, "-m", "fmrac_cosim", "run", str(CONFIG), "-o", out, "--set"]
             api = [sys.executable, "-c", API, str(CONFIG), f"{horizon:g}", out]
             rows = round(horizon * 1000) + 1
-            print(f"| {horizon:g} | {rows} | {max_rss_mb(cli + sets):.0f} | {max_rss_mb(api):.0f} |")
+            print(
+                f"| {horizon:g} | {rows} | {max_rss_mb(cli + sets):.0f} | {max_rss_mb(api):.0f} |"
+            )
 
 
 if __name__ == "__main__":
