@@ -41,7 +41,7 @@ SETTINGS: dict[str, Setting] = {
     s.name: s
     for s in (
         Setting("paper", "paper", "gains A, sign friction, the stable paper period, delta 0.1"),
-        Setting("1khz", "1khz", "gains A at 1 kHz with the wider boundary layer"),
+        Setting("1khz", "1khz", "gains B at 1 kHz with the wider boundary layer (delta 0.5)"),
         Setting("gains-B", "paper", "as 'paper' with gain reading B", ("ctrl.gains=B",)),
         Setting(
             "friction-sin",
