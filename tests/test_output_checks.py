@@ -105,3 +105,30 @@ def test_ctrl_c_acts_within_a_second_on_the_compiled_path(tmp_path) -> None:
     doc = yaml.safe_load(meta.read_text())
     assert doc["status"] == "interrupted" and doc["steps_done"] < 1e9
     assert took < 1.5, f"took {took:.2f} s to stop"
+
+
+@pytest.mark.parametrize("path", ["generic", "fast"])
+def test_column_names_a_csv_header_cannot_hold_are_made_safe(tmp_path, path: str) -> None:
+    """fmpy's read_csv splits the header at every comma: unsafe characters are replaced, the
+    names made unique, and the metadata maps each CSV column back to its variable."""
+    from fmpy.util import read_csv
+
+    from fmrac_cosim.config.loader import load_config
+    from fmrac_cosim.runner import run_config
+
+    cfg = write(tmp_path, CONFIG.replace('LowPass", parameters: {tau: 0.5, u: 1.0}', 'LowPass"') +
+                "  odd: {type: \"user_slaves:OddNames\"}\n")  # fmt: skip
+    report = run_config(load_config(cfg), tmp_path / path, progress=False, path=path)
+    assert report.outcome.ok and report.path == path
+    data = read_csv(str(report.csv))
+    expected = ["time", "lp.y", "odd.q[1;1]", "odd.say 'hi'", "odd.two lines", "odd.q[1;1]#2"]
+    assert list(data.dtype.names) == expected
+    # the last row holds what the step from t = 0.99 returned: 2 + 0.99 and 4 + 0.99, unshifted
+    assert data["odd.say 'hi'"][-1] == pytest.approx(2.99)
+    assert data["odd.q[1;1]#2"][-1] == pytest.approx(4.99)
+    meta = yaml.safe_load(Path(report.metadata).read_text())
+    assert meta["csv_columns"] == {
+        "odd.q[1;1]": "odd.q[1,1]", "odd.say 'hi'": 'odd.say "hi"',
+        "odd.two lines": "odd.two\nlines", "odd.q[1;1]#2": "odd.q[1;1]",
+    }  # fmt: skip
+    assert report.result['odd.say "hi"'][-1] == pytest.approx(2.99)  # in memory: the real names

@@ -38,3 +38,12 @@ class Counter(PythonSlave):
     def step(self, t, dt, u):  # noqa: ANN001, ANN201
         self.count += 1
         return [float(self.count)]
+
+
+class OddNames(PythonSlave):
+    """Outputs whose names a CSV header cannot hold as they are (a comma, a quote, a newline)."""
+
+    OUTPUTS = {"q[1,1]": 0.0, 'say "hi"': 0.0, "two\nlines": 0.0, "q[1;1]": 0.0}
+
+    def step(self, t, dt, u):  # noqa: ANN001, ANN201
+        return [1.0 + t, 2.0 + t, 3.0 + t, 4.0 + t]

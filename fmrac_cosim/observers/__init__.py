@@ -20,6 +20,7 @@ import numpy as np
 import yaml
 
 from .. import __version__
+from .columns import renamed
 
 
 @dataclass(frozen=True)
@@ -100,6 +101,7 @@ class MetadataWriter:
             "coupling": info.coupling,
             "components": info.components,
             "columns": info.columns,
+            **({"csv_columns": changed} if (changed := renamed(info.columns)) else {}),
             "versions": versions(),
             "config": info.config,
         }

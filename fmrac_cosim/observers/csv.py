@@ -4,7 +4,8 @@ Rows from Python (:meth:`CsvWriter.record`) are formatted and written at once; r
 compiled loop records are formatted by it into this writer's buffer (:attr:`chunk_sink`) as
 they are recorded and written after each chunk (:meth:`CsvWriter.record_rows`). While the
 file is open, a crash of foreign code (an FMU's segfault) still writes every formatted row
-first (:mod:`.crash_guard`). ``fmpy.util.read_csv`` reads the file.
+first (:mod:`.crash_guard`). ``fmpy.util.read_csv`` reads the file; names a header cannot
+hold are made safe (:mod:`.columns`).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .columns import csv_columns
 from .crash_guard import crash_guard
 from .csv_format import (
     C_DONE,
@@ -49,7 +51,7 @@ class CsvWriter:
         self.out = np.zeros(ROWS_PER_BUFFER * ((1 + len(columns)) * CHARS_PER_VALUE + 1), np.uint8)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
-        os.write(self._fd, (",".join(["time", *columns]) + "\n").encode())
+        os.write(self._fd, (",".join(["time", *csv_columns(columns)]) + "\n").encode())
         open_sink(self.sink, self._fd, self.out)
         self._guard.enter_context(crash_guard(self.sink))
 
