@@ -41,3 +41,7 @@ class SimulationError(FmracError):
 
 class DivergenceError(SimulationError):
     """A signal became NaN/Inf or left its bound."""
+
+
+class OutputError(SimulationError):
+    """A result file could not be written (a full disk); ``time``: its last whole row, if any."""

@@ -132,3 +132,42 @@ def test_column_names_a_csv_header_cannot_hold_are_made_safe(tmp_path, path: str
         "odd.two lines": "odd.two\nlines", "odd.q[1;1]#2": "odd.q[1;1]",
     }  # fmt: skip
     assert report.result['odd.say "hi"'][-1] == pytest.approx(2.99)  # in memory: the real names
+
+
+@pytest.fixture
+def small_disk(tmp_path: Path):
+    """A 256 KiB tmpfs (needs root and a kernel that lets us mount), unmounted afterwards."""
+    folder = tmp_path / "small"
+    folder.mkdir()
+    mounted = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(folder)], capture_output=True
+    )
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a small tmpfs here: {mounted.stderr.decode().strip()}")
+    yield folder
+    subprocess.run(["umount", "-l", str(folder)], check=False)
+
+
+@pytest.mark.parametrize("path", ["generic", "fast"])
+def test_a_full_disk_ends_the_run_with_whole_rows_and_says_where(small_disk, path, capsys):
+    """The CSV fills the disk mid-run: one line, exit 1, the CSV cut at its last whole row,
+    and the metadata (or the message, if even it cannot be written) says why."""
+    long = CONFIG.replace("stop_time: 1.0", "stop_time: 100.0").replace(
+        "output_interval: 0.01", "output_interval: 0.01"
+    ).replace("step_size: 0.01", "step_size: 0.001")  # fmt: skip
+    cfg = write(small_disk.parent, long)
+    code, err = run_cli(["run", str(cfg), "-o", str(small_disk), "--path", path], capsys)
+    assert code == 1 and len(err.splitlines()) == 1, err
+    assert "cannot write" in err and "No space left on device" in err
+    text = (small_disk / "lp.csv").read_text()
+    assert text.endswith("\n")
+    rows = text.splitlines()[1:]
+    assert rows and all(line.count(",") == 1 for line in rows)  # whole rows only
+    last = float(rows[-1].split(",")[0])
+    assert f"rows up to t = {last:.9g} s" in err
+    meta = small_disk / "lp.meta.yaml"
+    if "metadata" in err:  # the disk had no room for the final sidecar either
+        assert "could not be written" in err
+    else:
+        doc = yaml.safe_load(meta.read_text())
+        assert doc["status"] == "failed" and "No space left" in doc["message"]

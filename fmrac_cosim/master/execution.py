@@ -24,7 +24,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..errors import DivergenceError, FmracError
+from ..errors import DivergenceError, FmracError, OutputError
 from ..observers import NO_SINK, Observer, RunInfo, RunOutcome, record_rows
 from .algorithm import Algorithm
 from .compiled import FastPathUnsupported, compiled_stepping
@@ -111,6 +111,9 @@ class Execution:
             except DivergenceError as exc:  # the point is complete: keep the row that shows it
                 status, message, t = "diverged", str(exc), self._last_time
                 self._record_final(t)
+            except OutputError as exc:  # the CSV holds the rows up to exc.time
+                status, message, t = "failed", str(exc), self._last_time
+                self._recorded_time = exc.time
             except FmracError as exc:
                 status, message, t = "failed", str(exc), self._last_time
             except Exception as exc:  # a slave's own bug: report where, keep the data
@@ -122,9 +125,22 @@ class Execution:
                 self.system.end_all()
         wall = wallclock.perf_counter() - started
         outcome = RunOutcome(status, t, message, wall, self._steps_done, self._recorded_time)
+        return self._finish_observers(outcome)
+
+    def _finish_observers(self, outcome: RunOutcome) -> RunOutcome:
+        """Every observer's ``finished``; one that cannot finish (its file cannot be written)
+        is named in the outcome's message, the others still finish."""
+        problems = []
         for obs in self.observers:
-            obs.finished(outcome)
-        return outcome
+            try:
+                obs.finished(outcome)
+            except FmracError as exc:
+                problems.append(str(exc))
+        if not problems:
+            return outcome
+        status = "failed" if outcome.ok else outcome.status
+        message = "; ".join([m for m in (outcome.message, *problems) if m])
+        return replace(outcome, status=status, message=message)
 
     # -- phases -----------------------------------------------------------------------------------
     def _initialize(self) -> None:

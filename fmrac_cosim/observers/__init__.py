@@ -20,6 +20,7 @@ import numpy as np
 import yaml
 
 from .. import __version__
+from ..errors import SimulationError
 from .columns import renamed
 
 
@@ -126,9 +127,14 @@ class MetadataWriter:
         self._write()
 
     def _write(self) -> None:
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        """Write the sidecar; a failure (a full disk) is a SimulationError naming it."""
         text = yaml.safe_dump(_plain(self._doc), sort_keys=False, allow_unicode=True)
-        self.path.write_text(text, encoding="utf-8")
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.path.write_text(text, encoding="utf-8")
+        except OSError as exc:
+            message = f"the metadata {self.path} could not be written ({exc.strerror})"
+            raise SimulationError(message) from None
 
 
 class Recorder:

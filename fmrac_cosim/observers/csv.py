@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import OutputError
 from .columns import csv_columns
 from .crash_guard import crash_guard
 from .csv_format import (
@@ -39,6 +40,7 @@ class CsvWriter:
         self.sink = np.zeros(SINK_SIZE, dtype=np.int64)
         self.out = np.zeros(1, dtype=np.uint8)
         self._fd: int | None = None
+        self._failed = False  # a write failed: the file is cut, nothing more is written
         self._guard = ExitStack()
 
     @property
@@ -50,7 +52,7 @@ class CsvWriter:
         columns = list(info.columns)  # type: ignore[attr-defined]
         self.out = np.zeros(ROWS_PER_BUFFER * ((1 + len(columns)) * CHARS_PER_VALUE + 1), np.uint8)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
+        self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_TRUNC, 0o666)
         os.write(self._fd, (",".join(["time", *csv_columns(columns)]) + "\n").encode())
         open_sink(self.sink, self._fd, self.out)
         self._guard.enter_context(crash_guard(self.sink))
@@ -69,16 +71,38 @@ class CsvWriter:
 
     def finished(self, outcome: object) -> None:
         if self._fd is not None:
-            self._flush()
+            if not self._failed:
+                self._flush()
             os.close(self._fd)
             self._fd = None
         self.sink[:] = 0
         self._guard.close()
 
     def _flush(self) -> None:
-        """Write the rows appended since the last flush."""
+        """Write the rows appended since the last flush; a failed write (a full disk) cuts the
+        file at its last whole row and raises a SimulationError saying so."""
         assert self._fd is not None
         view, sink = memoryview(self.out), self.sink
-        while sink[C_DONE] < sink[C_POS]:
-            sink[C_DONE] += os.write(self._fd, view[sink[C_DONE] : sink[C_POS]])
+        try:
+            while sink[C_DONE] < sink[C_POS]:
+                sink[C_DONE] += os.write(self._fd, view[sink[C_DONE] : sink[C_POS]])
+        except OSError as exc:
+            self._failed = True
+            last = _cut_at_last_row(self._fd)
+            kept = "no rows" if last is None else f"the rows up to t = {last:.9g} s"
+            message = f"cannot write {self.path} ({exc.strerror}); it holds {kept}"
+            raise OutputError(message, time=last) from None
         sink[C_POS] = sink[C_DONE] = 0
+
+
+def _cut_at_last_row(fd: int) -> float | None:
+    """Truncate the file after its last complete line; that row's time (None: header only)."""
+    size = os.fstat(fd).st_size
+    tail_start = max(0, size - 65536)
+    tail = os.pread(fd, size - tail_start, tail_start)
+    end = tail.rfind(b"\n") + 1
+    os.ftruncate(fd, tail_start + end)
+    lines = tail[:end].splitlines()
+    if tail_start == 0:
+        lines = lines[1:]  # the header
+    return float(lines[-1].split(b",", 1)[0]) if lines else None
