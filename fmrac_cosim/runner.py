@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import tempfile
 import time
 from collections.abc import Sequence
@@ -27,6 +26,7 @@ from .observers import (
     RunOutcome,
     RunResult,
 )
+from .output import check_output, output_lock
 from .slaves.base import Slave
 from .slaves.fmu_factory import create_fmu_slave
 from .slaves.registry import resolve_slave_class
@@ -197,32 +197,16 @@ def run_config(
     execution = Execution(
         system, algorithm, grid, observers, actions, config.divergence_bound, info, path=path
     )
-    outcome = execution.run()
+    try:
+        with output_lock(outdir, config.name):  # nothing is written before this
+            outcome = execution.run()
+    except BaseException:
+        system.end_all()
+        raise
     events = sum(slave.events_handled for slave in system.slaves.values())
     kind, reason = execution.stepping.path, execution.fast_path_reason
     result = recorder.result() if keep_rows else RunResult(np.zeros(0), {}, outcome)
     return RunReport(outcome, result, csv, meta, kind, reason, events)
-
-
-def check_output(outdir: Path, name: str) -> None:
-    """The run can write ``outdir/<name>.csv`` and ``.meta.yaml`` (``outdir`` created when the
-    run starts); otherwise a ConfigError naming the path (exit 2). Nothing is written."""
-    if not outdir.exists():
-        parent = next(p for p in outdir.absolute().parents if p.exists())
-        if not parent.is_dir():
-            raise ConfigError(outdir, "-o", f"cannot create the folder ({parent} is a file)")
-        if not os.access(parent, os.W_OK | os.X_OK):
-            raise ConfigError(
-                outdir, "-o", f"cannot create the folder (no write access to {parent})"
-            )
-        return
-    if not outdir.is_dir():
-        raise ConfigError(outdir, "-o", "is a file, expected a folder for the results")
-    for result in (outdir / f"{name}.csv", outdir / f"{name}.meta.yaml"):
-        if result.is_dir():
-            raise ConfigError(result, "-o", "is a folder, expected a file the run writes")
-    if not os.access(outdir, os.W_OK | os.X_OK):
-        raise ConfigError(outdir, "-o", "cannot write into the folder (permission denied)")
 
 
 def warm_up(configs: Sequence[RunConfig]) -> float:

@@ -171,3 +171,29 @@ def test_a_full_disk_ends_the_run_with_whole_rows_and_says_where(small_disk, pat
     else:
         doc = yaml.safe_load(meta.read_text())
         assert doc["status"] == "failed" and "No space left" in doc["message"]
+
+
+def test_a_second_run_into_the_same_output_refuses_while_the_first_writes(tmp_path, capsys):
+    long = CONFIG.replace("stop_time: 1.0", "stop_time: 1.0e7").replace(
+        "output_interval: 0.01", "output_interval: 1.0e5"
+    )
+    cfg = write(tmp_path, long)
+    out = tmp_path / "out"
+    env = dict(os.environ, PYTHONPATH=str(HERE))
+    command = [sys.executable, "-m", "fmrac_cosim", "run", str(cfg), "-o", str(out)]
+    first = subprocess.Popen([*command, "--path", "fast"], env=env)
+    meta = out / "lp.meta.yaml"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (meta.exists() and "running" in meta.read_text()):
+        time.sleep(0.05)
+    before = (out / "lp.csv").read_bytes()
+    try:
+        code, err = run_cli(["run", str(cfg), "-o", str(out), "--set", "stop_time=1"], capsys)
+    finally:
+        first.send_signal(signal.SIGINT)
+        first.wait(timeout=30)
+    assert code == 2 and len(err.splitlines()) == 1
+    assert err.startswith(f"error: {out / 'lp.csv'}: -o: is being written by another run")
+    assert (out / "lp.csv").read_bytes()[: len(before)] == before  # the first run's rows stand
+    assert yaml.safe_load(meta.read_text())["status"] == "interrupted"  # its own metadata
+    assert main(["run", str(cfg), "-o", str(out), "--set", "stop_time=1"]) == 0  # free again
