@@ -478,3 +478,21 @@ def test_event_before_an_overridden_start_time(folder: Path) -> None:
         "config.yaml: events[0].time: expected a time in [start_time, stop_time] = [0.75, 1.0], "
         "got 0.5"
     )
+
+
+@pytest.mark.parametrize(
+    ("grid", "key", "expected"),
+    [
+        ({"stop_time": 1e20, "step_size": 1.0}, "step_size",
+         "expected at most 1e+12 steps over [start_time, stop_time], got 1e+20"),
+        ({"start_time": -1e300, "stop_time": 0.0, "step_size": 1.0}, "step_size",
+         "expected at most 1e+12 steps over [start_time, stop_time], got 1e+300"),
+        ({"start_time": 1e17, "stop_time": 1e17 + 64, "step_size": 4.0}, "step_size",
+         "a step of 4.0 is lost in times as large as 1e+17"),
+    ],
+)  # fmt: skip
+def test_grids_that_cannot_be_represented_are_refused(grid, key, expected) -> None:
+    document = {"components": {"r": {"type": "user_slaves:Ramp"}}, **grid}
+    with pytest.raises(ConfigError) as exc:
+        config_from_dict(document)
+    assert exc.value.key == key and expected in exc.value.problem

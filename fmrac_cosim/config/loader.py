@@ -30,6 +30,7 @@ from .overrides import apply_overrides, config_error, did_you_mean, show
 from .validation import SCHEMA, Invalid, check_schema, fail, read_yaml
 
 _TOLERANCE = 1e-9  # relative, for "a whole multiple of step_size"
+MAX_STEPS = 10**12  # communication steps of one run (days of compute even at 1 µs per step)
 _FMU_ONLY = ("start_values", "solver", "interface", "map", "isolation", "timeout")
 
 
@@ -154,6 +155,7 @@ def _timing(doc: dict[str, Any]) -> tuple[float, float, float, float]:
     if stop <= start:
         fail("stop_time", f"expected a number > start_time ({start!r}), got {stop!r}")
     span = stop - start
+    _check_representable(start, stop, step)
     if not _whole_multiple(span, step):
         steps = f"{step!r} ({span / step:.6g} steps)"
         fail("step_size", f"expected a divisor of stop_time - start_time ({span!r}), got {steps}")
@@ -163,6 +165,24 @@ def _timing(doc: dict[str, Any]) -> tuple[float, float, float, float]:
         steps = f"{interval!r} ({interval / step:.6g} steps)"
         fail("output_interval", f"expected a whole multiple of step_size ({step!r}), got {steps}")
     return start, stop, step, interval
+
+
+def _check_representable(start: float, stop: float, step: float) -> None:
+    """The step count fits the loop's integer, and every ``start + k step`` is a new time."""
+    steps = (stop - start) / step
+    if steps > MAX_STEPS:
+        fail(
+            "step_size",
+            f"expected at most {MAX_STEPS:.0e} steps over [start_time, stop_time], got {steps:.3g}",
+        )
+    largest = start if abs(start) >= abs(stop) else stop
+    if abs(((largest + step) - largest) - step) > _TOLERANCE * step:
+        resolution = math.ulp(largest)
+        fail(
+            "step_size",
+            f"a step of {step!r} is lost in times as large as {largest:g} (their resolution is "
+            f"{resolution:.3g}); expected a step far above it, or times nearer 0",
+        )
 
 
 def _whole_multiple(length: float, step: float) -> bool:
