@@ -31,6 +31,7 @@ from .validation import SCHEMA, Invalid, check_schema, fail, read_yaml
 
 _TOLERANCE = 1e-9  # relative, for "a whole multiple of step_size"
 MAX_STEPS = 10**12  # communication steps of one run (days of compute even at 1 µs per step)
+MIN_STEP_IN_RESOLUTIONS = 1000  # a step must be this many times the resolution of the times
 _FMU_ONLY = ("start_values", "solver", "interface", "map", "isolation", "timeout")
 
 
@@ -168,7 +169,8 @@ def _timing(doc: dict[str, Any]) -> tuple[float, float, float, float]:
 
 
 def _check_representable(start: float, stop: float, step: float) -> None:
-    """The step count fits the loop's integer, and every ``start + k step`` is a new time."""
+    """The step count fits the loop's integer, and the times ``start + k step`` advance by
+    the step to at least three digits (the step is a thousand times their resolution)."""
     steps = (stop - start) / step
     if steps > MAX_STEPS:
         fail(
@@ -176,12 +178,13 @@ def _check_representable(start: float, stop: float, step: float) -> None:
             f"expected at most {MAX_STEPS:.0e} steps over [start_time, stop_time], got {steps:.3g}",
         )
     largest = start if abs(start) >= abs(stop) else stop
-    if abs(((largest + step) - largest) - step) > _TOLERANCE * step:
-        resolution = math.ulp(largest)
+    resolution = math.ulp(largest)
+    if resolution * MIN_STEP_IN_RESOLUTIONS > step:
         fail(
             "step_size",
             f"a step of {step!r} is lost in times as large as {largest:g} (their resolution is "
-            f"{resolution:.3g}); expected a step far above it, or times nearer 0",
+            f"{resolution:.3g}); expected a step of at least {MIN_STEP_IN_RESOLUTIONS} times "
+            "that, or times nearer 0",
         )
 
 
