@@ -166,7 +166,9 @@ def test_validate_checks_events_and_outputs_of_an_unbuilt_fmu(
     assert "events[0].set.te.perio: unknown variable" in capsys.readouterr().err
     bad = good.replace("[te.x, te.k", "[te.x, te.kk")
     assert main(["validate", str(write_config(bundled, bad, "bad2.yaml"))]) == 2
-    assert "te.kk: 'te' has no variable 'kk'; did you mean 'k'?" in capsys.readouterr().err
+    assert "output.variables[1]: 'te' has no variable 'kk'; did you mean 'k'?" in (
+        capsys.readouterr().err
+    )
 
 
 def test_validate_a_built_fmu_says_nothing_more(

@@ -74,7 +74,7 @@ def test_events_and_inputs_go_through_the_map(robot_fmu2: Path) -> None:
 def test_mapped_fmu_name_is_hidden(robot_fmu2: Path) -> None:
     robot = {"fmu": str(robot_fmu2), "map": {"angle": "q1"}}
     doc = document({"robot": robot}, [], output={"variables": ["robot.q1"]})
-    assert config_error(doc).startswith("robot.q1: 'robot' has no variable 'q1'")
+    assert config_error(doc).startswith("output.variables[0]: 'robot' has no variable 'q1'")
 
 
 def test_map_to_unknown_variable(robot_fmu2: Path) -> None:
@@ -171,5 +171,6 @@ def test_whole_array_is_not_a_signal(test_model_fmu: Callable[..., Path]) -> Non
     robot = {"fmu": str(test_model_fmu("Vector", 3))}
     doc = document({"v": robot}, [], output={"variables": ["v.y"]})
     assert config_error(doc) == (
-        "v.y: 'y' of 'v' is an array; connect or record its elements 'y[1]' .. 'y[3]'"
+        "output.variables[0]: 'y' of 'v' is an array; connect or record its elements "
+        "'y[1]' .. 'y[3]'"
     )

@@ -197,3 +197,10 @@ def test_a_second_run_into_the_same_output_refuses_while_the_first_writes(tmp_pa
     assert (out / "lp.csv").read_bytes()[: len(before)] == before  # the first run's rows stand
     assert yaml.safe_load(meta.read_text())["status"] == "interrupted"  # its own metadata
     assert main(["run", str(cfg), "-o", str(out), "--set", "stop_time=1"]) == 0  # free again
+
+
+def test_an_unknown_recorded_variable_names_its_entry(tmp_path, capsys) -> None:
+    text = CONFIG + "output:\n  variables: [lp.y, lp.nope]\n"
+    code, err = run_cli(["validate", str(write(tmp_path, text))], capsys)
+    assert code == 2
+    assert err.endswith("lp.yaml: output.variables[1]: 'lp' has no variable 'nope'")

@@ -108,6 +108,6 @@ def test_string_start_value_and_connection(vendor_fmu: Path) -> None:
     with pytest.raises(ConfigError) as info:
         build_system(config_from_dict(doc))
     assert str(info.value) == (
-        "robot.info.tag_echo: String variable 'info.tag_echo' of 'robot' cannot be connected "
+        "connections[0].from: String variable 'info.tag_echo' of 'robot' cannot be connected "
         "(numbers and Booleans are exchanged; set it in start_values or events)"
     )

@@ -67,6 +67,9 @@ class System:
         self.recorded = list(recorded)
         for n, (src, dst) in enumerate(connections):
             self._check_compatible(src, dst, f"connections[{n}]")
+            self._check_output(src, f"connections[{n}].from")
+        for n, ref in enumerate(recorded):
+            self._check_output(ref, f"output.variables[{n}]")
         needed: list[list[str]] = [[] for _ in self.names]
         for ref in [src for src, _ in connections] + list(recorded):
             names = needed[self.index(ref.component, "output.variables")]
@@ -97,6 +100,14 @@ class System:
     def _variable(self, ref: VariableRef, key: str) -> Variable | None:
         slave = self.slaves[self.names[self.index(ref.component, key)]]
         return next((v for v in slave.variables if v.name == ref.variable), None)
+
+    def _check_output(self, ref: VariableRef, key: str) -> None:
+        """``ref`` names an output of its component; a ConfigError at ``key`` otherwise."""
+        slave = self.slaves[self.names[self.index(ref.component, key)]]
+        try:
+            slave.output_handle(ref.variable)
+        except KeyError:
+            raise ConfigError(self.source, key, _why_not(slave, ref.variable, "output")) from None
 
     def _ports(self, i: int, names: list[str]) -> SlavePorts:
         slave = self.slaves[self.names[i]]
