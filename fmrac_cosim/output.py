@@ -19,13 +19,12 @@ from .errors import ConfigError
 
 @contextmanager
 def output_lock(outdir: Path | None, name: str) -> Iterator[None]:
-    """Hold ``outdir``'s lock for ``name`` (checked first) while the block runs; the lock
-    file goes with it."""
+    """Hold ``outdir``'s lock for ``name`` while the block runs (:func:`check_output` has
+    passed before); the lock file goes with it."""
     if outdir is None:
         yield
         return
     outdir = Path(outdir)
-    check_output(outdir, name)
     outdir.mkdir(parents=True, exist_ok=True)
     lock = outdir / f".{name}.lock"
     fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)

@@ -183,13 +183,9 @@ def run_config(
         system.end_all()
         raise
     recorder = Recorder()
-    observers: list[Observer] = [*extra_observers, ProgressBar(progress)]
+    observers, csv, meta = _observers(config, outdir, progress, extra_observers)
     if keep_rows:
         observers.insert(0, recorder)
-    csv = meta = None
-    if outdir is not None:
-        csv, meta = Path(outdir) / f"{config.name}.csv", Path(outdir) / f"{config.name}.meta.yaml"
-        observers += [CsvWriter(csv), MetadataWriter(meta)]
     grid = TimeGrid(
         config.start_time, config.stop_time, config.step_size, config.n_steps, config.output_every
     )
@@ -207,6 +203,20 @@ def run_config(
     kind, reason = execution.stepping.path, execution.fast_path_reason
     result = recorder.result() if keep_rows else RunResult(np.zeros(0), {}, outcome)
     return RunReport(outcome, result, csv, meta, kind, reason, events)
+
+
+def _observers(
+    config: RunConfig,
+    outdir: Path | None,
+    progress: bool | None,
+    extra_observers: Sequence[Observer],
+) -> tuple[list[Observer], Path | None, Path | None]:
+    """The run's observers but the recorder, and the CSV and metadata paths (if ``outdir``)."""
+    observers: list[Observer] = [*extra_observers, ProgressBar(progress)]
+    if outdir is None:
+        return observers, None, None
+    csv, meta = Path(outdir) / f"{config.name}.csv", Path(outdir) / f"{config.name}.meta.yaml"
+    return [*observers, CsvWriter(csv), MetadataWriter(meta)], csv, meta
 
 
 def warm_up(configs: Sequence[RunConfig]) -> float:

@@ -98,7 +98,7 @@ class SumOfSines:
             "sine_count": [len(link) for link in self.amplitudes],
             "sine_amplitude": padded(self.amplitudes),
             "sine_frequency": padded(self.frequencies),
-            "sine_phase": padded(self.phases or ()),
+            "sine_phase": padded(self.phases),
         }
 
 

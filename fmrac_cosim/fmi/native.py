@@ -8,7 +8,7 @@ integers, so the kernels using them cache.
 
 An FMU's table ``f`` (:func:`fmu_table`) is its component, then the address of each function
 of ``FUNCTIONS[version]``; the wrappers (:func:`set_time`, :func:`get_derivatives`, ...) take
-it and return the FMI status. The event scratch (:func:`event_scratch`) holds what the event
+it and return the FMI status. The event scratch (:func:`event_views`) holds what the event
 update, completedIntegratorStep and FMI 3's doStep write through their out-pointers: FMI 3's
 ``bool*`` flags go into zeroed int32 slots and are read as such, which relies on a
 little-endian machine (x86-64, AArch64).
@@ -60,7 +60,7 @@ FUNCTIONS = {
         "fmi3DoStep",
     ),
 }
-N_FUNCTIONS = 12
+N_FUNCTIONS = len(FUNCTIONS[2])
 TABLE_SIZE = 1 + N_FUNCTIONS
 SET_TIME, SET_X, GET_DX, GET_Z, GET_X, COMPLETED, SET_REAL, GET_REAL = 1, 2, 3, 4, 5, 6, 7, 8
 ENTER_EVENT, NEW_DISCRETE, ENTER_CONTINUOUS, DO_STEP = 9, 10, 11, 12
@@ -189,15 +189,10 @@ def fmu_table(instance: Any) -> np.ndarray:
     return table
 
 
-def event_scratch() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``ev``: the event info as int32 and as float64, and two int32 flags, over one buffer
-    of :data:`EVENT_WORDS` float64 starting at ``ev[1]``."""
-    return event_views(np.zeros(EVENT_WORDS))
-
-
 @njit(cache=True)
 def event_views(buffer: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The three views of :func:`event_scratch` over ``buffer``."""
+    """``ev`` over ``buffer`` (:data:`EVENT_WORDS` float64): the event info as int32 and as
+    float64, and two int32 flags."""
     return buffer[:4].view(np.int32), buffer[:4], buffer[4:].view(np.int32)
 
 

@@ -48,8 +48,10 @@ def compiled_forms(system: System) -> list[CompiledForm]:
 class Tables:
     """The compiled loop's tables for a system and its slaves' compiled forms."""
 
-    def __init__(self, system: System, forms: Sequence[CompiledForm], order: Sequence[int]):
-        self.system, self.forms = system, list(forms)
+    def __init__(
+        self, system: System, forms: Sequence[CompiledForm], order: Sequence[int], jacobi: bool
+    ) -> None:
+        self.system, self.forms, self.jacobi = system, list(forms), jacobi
         sizes = [len(p.output_handles) for p in system.ports]
         self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
         self.nodes = np.zeros((len(forms), cl.K_COLUMNS), dtype=np.int64)
@@ -132,8 +134,7 @@ class CompiledStepping:
 
     path = "fast"
 
-    def __init__(self, tables: Tables, jacobi: bool) -> None:
-        tables.jacobi = jacobi
+    def __init__(self, tables: Tables) -> None:
         self.tables = tables
         self.rows = np.zeros((ROWS_PER_CHUNK, 1 + tables.cols.size))
         self.failure = np.zeros(2, dtype=np.int64)
@@ -183,7 +184,7 @@ class CompiledStepping:
 
 def compiled_stepping(system: System, order: Sequence[int], jacobi: bool) -> CompiledStepping:
     """The compiled way to advance ``system``; FastPathUnsupported if a slave has none."""
-    return CompiledStepping(Tables(system, compiled_forms(system), order), jacobi)
+    return CompiledStepping(Tables(system, compiled_forms(system), order, jacobi))
 
 
 def _address(a: np.ndarray) -> int:

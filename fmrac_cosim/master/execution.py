@@ -152,8 +152,9 @@ class Execution:
         self.system.read_all_outputs()
         self.stepping = self._choose_stepping()
         self._check(self.grid.start)
+        info = self._run_info()
         for obs in self.observers:
-            obs.started(self._run_info())
+            obs.started(info)
         self._record(self.grid.start)
 
     def _choose_stepping(self) -> Stepping:

@@ -51,6 +51,7 @@ class CsvWriter:
     def started(self, info: object) -> None:
         columns = list(info.columns)  # type: ignore[attr-defined]
         self.out = np.zeros(ROWS_PER_BUFFER * ((1 + len(columns)) * CHARS_PER_VALUE + 1), np.uint8)
+        self._line = np.zeros(1 + len(columns))  # a row from Python: time, then the columns
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_TRUNC, 0o666)
         os.write(self._fd, (",".join(["time", *csv_columns(columns)]) + "\n").encode())
@@ -58,7 +59,7 @@ class CsvWriter:
         self._guard.enter_context(crash_guard(self.sink))
 
     def record(self, t: float, row: np.ndarray) -> None:
-        line = np.empty(1 + row.size)
+        line = self._line
         line[0], line[1:] = t, row
         append_row(self.sink, line, self.out)
         self._flush()

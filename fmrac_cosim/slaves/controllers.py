@@ -41,8 +41,8 @@ from ..control.reference_model import (
 )
 from ..control.signals import Signal, StepSignal, SumOfSines, TableSignal, TrackingSignal
 from .base import kernel_signature
-from .kernel import CompiledStep, padded_array
-from .python_slave import PythonSlave
+from .kernel import CompiledStep
+from .python_slave import PythonSlave, padded_array
 
 _PI = math.pi
 

@@ -54,7 +54,7 @@ from numba.core.ccallback import CFunc
 
 from ..errors import SimulationError
 from .base import KERNEL_SIGNATURE, CompiledForm
-from .python_slave import PythonSlave
+from .python_slave import PythonSlave, padded_array
 
 _GROUPS = ("INPUTS", "OUTPUTS", "STATES", "PARAMETERS")
 _KIND = {"INPUTS": "input", "OUTPUTS": "output", "STATES": "state", "PARAMETERS": "parameter"}
@@ -212,10 +212,3 @@ def _number(cls: type, name: str, value: object, group: str = "PARAMETERS") -> f
 
 def _values(mapping: Mapping[str, float]) -> list[float]:
     return [float(v) for v in mapping.values()]
-
-
-def padded_array(values: Sequence[float]) -> np.ndarray:
-    """A contiguous float64 view of ``len(values)`` over a buffer of at least one element."""
-    buffer = np.zeros(max(len(values), 1), dtype=np.float64)
-    buffer[: len(values)] = values
-    return buffer[: len(values)]

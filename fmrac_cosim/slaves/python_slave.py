@@ -25,6 +25,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ..control.params import make_record
+from ..errors import SimulationError
 from .base import CompiledForm, Slave, Variable
 from .compiled_python import WRONG_OUTPUT_COUNT, kernel_of, parameter_dtype
 
@@ -44,7 +46,8 @@ class PythonSlave(Slave):
         self._output_names = list(self.OUTPUTS)
         self.u = np.array([float(v) for v in self.INPUTS.values()], dtype=float)
         self.y = np.array([float(v) for v in self.OUTPUTS.values()], dtype=float)
-        self.s = np.array([float(v) for v in self.STATES.values()] or [0.0])[: len(self.STATES)]
+        self._s0 = [float(v) for v in self.STATES.values()]
+        self.s = padded_array(self._s0)
         self._record: np.ndarray | None = None  # the parameters as the compiled step reads them
         for key, value in (parameters or {}).items():
             self.set_parameter(key, value)
@@ -91,7 +94,7 @@ class PythonSlave(Slave):
 
     def start_simulation(self) -> None:
         if self.STATES:
-            self.s[:] = [float(v) for v in self.STATES.values()]
+            self.s[:] = self._s0
         self.initialize(self.start_time)
 
     def set_inputs(self, handles: np.ndarray, values: np.ndarray) -> None:
@@ -123,16 +126,12 @@ class PythonSlave(Slave):
         kernel = kernel_of(cls, (self.u.size, self.y.size, self.s.size), dtype)
         if isinstance(kernel, str):
             return kernel
-        self._record = np.zeros(1, dtype=dtype)
-        for name, value in self.p.items():
-            self._record[name] = value
+        self._record = make_record(dtype, **self.p)
         handles = np.asarray(inputs, dtype=np.int64), np.asarray(outputs, dtype=np.int64)
         return CompiledForm(kernel.address, self.u, self.y, self.s, self._record, *handles)
 
     def compiled_failure(self, status: int, t: float, dt: float) -> None:
         if status == WRONG_OUTPUT_COUNT:
-            from ..errors import SimulationError
-
             message = f"component {self.name!r}: step returned the wrong number of outputs"
             raise SimulationError(f"{message} (expected {self.y.size}) at t = {t:.9g} s", time=t)
         super().compiled_failure(status, t, dt)
@@ -154,3 +153,11 @@ def _type_name(value: object) -> str:
 
 def _start(value: object) -> float | int | bool | str:
     return value if isinstance(value, (bool, int, float, str)) else str(value)
+
+
+def padded_array(values: Sequence[float]) -> np.ndarray:
+    """A contiguous float64 view of ``len(values)`` over a buffer of at least one element
+    (so that its data pointer is valid for a compiled kernel even when it is empty)."""
+    buffer = np.zeros(max(len(values), 1), dtype=np.float64)
+    buffer[: len(values)] = values
+    return buffer[: len(values)]

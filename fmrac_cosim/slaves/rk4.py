@@ -9,9 +9,9 @@ integrator (:class:`Rk4`, the generic path) and its compiled form (:data:`me_ker
 compiled loop) both run it.
 
 Arrays of one FMU: ``f`` its address table (:func:`~fmrac_cosim.fmi.native.fmu_table`),
-``rs`` the state vector (``S_*``), ``w`` 9 rows of nx (states and work rows) and ``zw`` 3
+``rs`` the state vector (``S_*``), ``w`` ``W_ROWS`` rows of nx (states and work rows) and ``zw`` 3
 rows of nz (indicators), both flat, and ``ev`` the event scratch
-(:func:`~fmrac_cosim.fmi.native.event_scratch`). Return codes ``OK``, ``TERMINATE`` and
+(:func:`~fmrac_cosim.fmi.native.event_views`). Return codes ``OK``, ``TERMINATE`` and
 ``FMI_ERROR`` (``rs[S_FN]``: the failed function's table index, ``rs[S_STATUS]``: its status).
 """
 
@@ -72,6 +72,7 @@ from .base import TERMINATE
 S_FN, S_STATUS = FAILED_FN, FAILED_STATUS
 S_TE, S_TOL, S_SUBSTEPS, S_COMPLETED, S_AT_X0, S_EVENTS = range(2, 8)
 RS_SIZE = 8
+W_ROWS = 8  # w: x, xs, k1..k4, x_old, x_right (rows of nx)
 # the kernel context's integrator words (fmi.compiled): addresses and sizes of w and zw
 X_W, X_NX, X_ZW, X_NZ = range(X_INTEGRATOR, X_INTEGRATOR + 4)
 
@@ -121,7 +122,7 @@ def _set_point(f, rs, t, xs, x) -> bool:  # noqa: ANN001
 @njit(cache=True)
 def _rk4(f, rs, w, t, h) -> bool:  # noqa: ANN001
     """RK4 from (t, x0 = row 0 of w) over h into xs = row 1; rows 2..5 are k1..k4."""
-    n = w.size // 9
+    n = w.size // W_ROWS
     x0, xs, k1, k2 = _row(w, 0, n), _row(w, 1, n), _row(w, 2, n), _row(w, 3, n)
     k3, k4 = _row(w, 4, n), _row(w, 5, n)
     if h <= 0.0:
@@ -166,7 +167,7 @@ def _indicators(f, rs, z) -> bool:  # noqa: ANN001
 @njit(cache=True)
 def _locate(f, rs, w, zw, t, t_right) -> tuple[float, bool]:  # noqa: ANN001
     """Bisect [t, t_right] for the first crossing; the FMU is left at the right end point."""
-    n, nz = w.size // 9, zw.size // 3
+    n, nz = w.size // W_ROWS, zw.size // 3
     x, xs, x_old, x_right = _row(w, 0, n), _row(w, 1, n), _row(w, 6, n), _row(w, 7, n)
     z, z_old, z_trial = _row(zw, 0, nz), _row(zw, 1, nz), _row(zw, 2, nz)
     left, right = t, t_right
@@ -176,7 +177,7 @@ def _locate(f, rs, w, zw, t, t_right) -> tuple[float, bool]:  # noqa: ANN001
     while right - left > tol * max(1.0, abs(right)):
         mid = 0.5 * (left + right)
         _copy(x, x_old)
-        if _rk4(f, rs, w, t, mid - t) or _set_point(f, rs, mid, xs, _row(w, 8, n)):
+        if _rk4(f, rs, w, t, mid - t) or _set_tx(f, rs, mid, xs):
             return right, True
         if _indicators(f, rs, z_trial):
             return right, True
@@ -185,7 +186,6 @@ def _locate(f, rs, w, zw, t, t_right) -> tuple[float, bool]:  # noqa: ANN001
             _copy(x_right, xs)
         else:
             left = mid
-    _copy(x, x_old)
     if _set_point(f, rs, right, x_right, x):
         return right, True
     return right, _indicators(f, rs, z)
@@ -206,7 +206,7 @@ def event_iteration(f, rs, w, zw, ev, enter, version) -> int:  # noqa: ANN001
     rs[S_TE] = info_t[3] if info[4] != 0 else np.nan
     if failed(rs, ENTER_CONTINUOUS, enter_continuous_mode(f)):
         return FMI_ERROR
-    x = _row(w, 0, w.size // 9)
+    x = _row(w, 0, w.size // W_ROWS)
     if x.size and failed(rs, GET_X, get_states(f, x)):
         return FMI_ERROR
     if _indicators(f, rs, _row(zw, 0, zw.size // 3)):
@@ -217,15 +217,16 @@ def event_iteration(f, rs, w, zw, ev, enter, version) -> int:  # noqa: ANN001
 @njit(cache=True)
 def _substep(f, rs, w, zw, ev, t, t_end, version) -> tuple[float, int]:  # noqa: ANN001
     """One accepted step from t towards t_end; (time reached, code)."""
-    n, nz = w.size // 9, zw.size // 3
+    n, nz = w.size // W_ROWS, zw.size // 3
     x, xs, x_old = _row(w, 0, n), _row(w, 1, n), _row(w, 6, n)
     z, z_old = _row(zw, 0, nz), _row(zw, 1, nz)
     te, tol = rs[S_TE], rs[S_TOL]
     slack = tol * max(1.0, abs(t_end))
     time_event = not np.isnan(te) and te <= t_end + slack
     t_next = t_end if (not time_event or te >= t_end - slack) else max(te, t)
-    _copy(z_old, z)
-    _copy(x_old, x)
+    if z.size:  # what a state event's location (_locate) starts from
+        _copy(z_old, z)
+        _copy(x_old, x)
     if _rk4(f, rs, w, t, t_next - t) or _set_point(f, rs, t_next, xs, x):
         return t_next, FMI_ERROR
     state_event = False
@@ -268,7 +269,8 @@ def me_advance(f, rs, w, zw, ev, t0, t1, version) -> int:  # noqa: ANN001
 
 @njit(cache=True)
 def _advance_rows(f, rs, w, zw, ev, t0, t1, version) -> int:  # noqa: ANN001
-    """:func:`me_advance` on :class:`Rk4`'s arrays (``w`` (9, nx), ``zw`` (3, nz)), borrowed."""
+    """:func:`me_advance` on :class:`Rk4`'s arrays (``w`` (W_ROWS, nx), ``zw`` (3, nz)),
+    borrowed."""
     u = unmanaged
     w, zw, ev = u(w).reshape(w.size), u(zw).reshape(zw.size), (u(ev[0]), u(ev[1]), u(ev[2]))
     return me_advance(u(f), u(rs), w, zw, ev, t0, t1, version)
@@ -281,7 +283,7 @@ def me_kernel(t, dt, u, y, s, p):  # noqa: ANN001, ANN201
     ctx, rs = context_at(p), carray(s, RS_SIZE)
     if set_inputs(ctx, u, rs):
         return FMI_ERROR
-    w, zw = f64_view(ctx[X_W], 9 * ctx[X_NX]), f64_view(ctx[X_ZW], 3 * ctx[X_NZ])
+    w, zw = f64_view(ctx[X_W], W_ROWS * ctx[X_NX]), f64_view(ctx[X_ZW], 3 * ctx[X_NZ])
     ev = event_buffers(ctx)
     code = me_advance(ctx[:TABLE_SIZE], rs, w, zw, ev, t, t + dt, ctx[X_VERSION])
     if code != OK:
@@ -302,7 +304,7 @@ class Rk4:
         self.model, self.substeps, self.tol = model, substeps, event_tolerance
         self.table, self.version = fmu_table(inst), inst.fmi_version
         self.rs = new_state(event_tolerance, substeps, model.needs_completed_step)
-        self.w, self.zw = np.zeros((9, model.nx)), np.zeros((3, model.nz))
+        self.w, self.zw = np.zeros((W_ROWS, model.nx)), np.zeros((3, model.nz))
         self.scratch = np.zeros(EVENT_WORDS)
         self.ev = event_views(self.scratch)
         model.share(self.w[0], self.zw[0], self.rs[S_TE : S_TE + 1])
