@@ -12,7 +12,7 @@ import numpy as np
 
 from ..fmi.archive import FmuArchive, open_fmu
 from ..fmi.instance import FmuInstance, Kind
-from ..fmi.native import FAILED_FN, FMI_ERROR, GET_REAL, SET_REAL, raise_recorded
+from ..fmi.native import FAILED_FN, FMI_ERROR, GET_REAL, raise_recorded
 from ..fmi.typed import REAL_TYPE, RealAccess, TypedAccess, exchangeable, real_scalars
 from .base import CompiledForm, Slave, Variable
 from .fmu_arrays import array_elements
@@ -183,11 +183,15 @@ class FmuSlave(Slave):
         record = self._kernel_state
         if status == FMI_ERROR and record is not None:
             assert self.instance is not None
-            fn = int(record[FAILED_FN])
-            after = fn == GET_REAL or (self.kind == "model_exchange" and fn != SET_REAL)
+            after = self._failed_after_advancing(int(record[FAILED_FN]))
             self.instance.time = t + dt if after else t
             raise_recorded(self.instance, record)
         super().compiled_failure(status, t, dt)
+
+    def _failed_after_advancing(self, fn: int) -> bool:
+        """Whether the kernel's failed call ``fn`` came after the FMU reached ``t + dt``, as
+        ``do_step`` dates it: getting the outputs (a failed doStep is dated ``t``)."""
+        return fn == GET_REAL
 
     def compiled_advanced(self, t: float) -> None:
         assert self.instance is not None

@@ -11,6 +11,7 @@ import numpy as np
 from ..config.model import SolverConfig
 from ..errors import SimulationError
 from ..fmi.me_model import MeModel
+from ..fmi.native import SET_REAL
 from ..fmi.typed import TypedAccess
 from .base import TERMINATE
 from .fmu_common import FmuSlave, KernelParts
@@ -111,6 +112,10 @@ class ModelExchangeSlave(FmuSlave):
             self.instance.time = t + dt
             self._raise_terminated()
         super().compiled_failure(status, t, dt)
+
+    def _failed_after_advancing(self, fn: int) -> bool:
+        """Every call but setting the inputs happens while integrating towards ``t + dt``."""
+        return fn != SET_REAL
 
     @property
     def events_handled(self) -> int:
